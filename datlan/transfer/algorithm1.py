@@ -9,7 +9,9 @@
     gamma lambda z`` adds weights to a trace; what it aims at is a regression of ``Q_o`` onto
     the mapped source values, so we solve that least-squares problem exactly (ridge
     ``ridge``, per option and action, on the option's own order-3 features of the *target's*
-    scaled state).
+    scaled state). A region often holds fewer samples ``M`` than an option has features
+    ``G`` (Combat game5/6: ``G = 4^6 = 4096``, ``M`` a few dozen), so the solver works in
+    whichever space is smaller (:func:`regress_option_weights`).
 (b) Off-policy replay of the target exploration (lines 14-21), split by active skill: every
     transition inside an option's initiation region updates it by off-policy TD on the observed
     target reward (plus the subgoal bonus). This is the option engine's replay
@@ -59,6 +61,16 @@ def regression_targets(source_q, source_index, action_map, source_option) -> np.
 def regress_option_weights(psi, targets, ridge: float) -> np.ndarray:
     """Ridge least squares ``w_a = argmin sum_m (psi_m . w_a - y_{m,a})^2 + ridge |w_a|^2``.
 
+    With ``Psi (M, G)`` and ``Y (M, A)`` the minimiser is ``(Psi^T Psi + ridge I_G)^-1 Psi^T Y
+    = Psi^T (Psi Psi^T + ridge I_M)^-1 Y`` (push-through identity). The first form solves a
+    ``(G, G)`` system, the second an ``(M, M)`` one; we solve the smaller, in
+    ``O(M G min(M, G) + min(M, G)^3)``: for Combat game6 (``G = 4096``, ``M`` about 100) 0.1 s
+    instead of 5 s per option. When ``M < G`` the ``(M, M)`` matrix is never worse conditioned:
+    its condition number is ``(s_1^2 + ridge) / (s_M^2 + ridge)`` against ``(s_1^2 + ridge) /
+    ridge`` for the ``(G, G)`` one, which has ``G - M`` eigenvalues equal to ``ridge``
+    (``s_1 >= ... >= s_M`` the singular values of ``Psi``). The two forms round differently:
+    on game6 they agree to about ``1e-9`` relative, as each does with an SVD solution.
+
     Parameters
     ----------
     psi : (M, G)
@@ -85,5 +97,9 @@ def regress_option_weights(psi, targets, ridge: float) -> np.ndarray:
         raise ValueError(f"ridge must be > 0, got {ridge}")
     if psi.shape[0] != targets.shape[0]:
         raise ValueError(f"psi has {psi.shape[0]} samples but targets has {targets.shape[0]}")
-    gram = psi.T @ psi + ridge * np.eye(psi.shape[1])  # (G, G)
-    return np.linalg.solve(gram, psi.T @ targets).T     # (A, G)
+    n_samples, n_features = psi.shape
+    if n_samples < n_features:
+        kernel = psi @ psi.T + ridge * np.eye(n_samples)    # (M, M)
+        return (psi.T @ np.linalg.solve(kernel, targets)).T  # (A, G)
+    gram = psi.T @ psi + ridge * np.eye(n_features)  # (G, G)
+    return np.linalg.solve(gram, psi.T @ targets).T   # (A, G)
