@@ -91,6 +91,9 @@ __all__ = [
     "region_boxes",
     "option_feature_table",
     "option_features",
+    "fourier_repeats",
+    "BasisArrays",
+    "basis_arrays",
     "crossing_pairs",
     "value_bounds",
     "options_from_regions",
@@ -300,6 +303,65 @@ def option_features(basis: FourierBasis, lookup: RegionLookup, x: np.ndarray, re
     return basis.features(np.clip((np.atleast_2d(x) - low) / (high - low), 0.0, 1.0))
 
 
+#: Bases over more dims than this compute every feature: the table of :func:`fourier_repeats`
+#: has ``2^d`` rows, 64 for Combat's 6 dims, 256 here; past that it outgrows what it saves.
+_REPEAT_MAX_DIMS = 8
+
+
+def fourier_repeats(coefficients: np.ndarray) -> np.ndarray:
+    """Which earlier feature each feature equals when some inputs are 0: (2^d', F) int32.
+
+    Row ``mask`` (bit ``j`` set when ``x_j != 0``) gives, for every feature ``i``, the row
+    ``r`` of the basis whose coefficients are ``c_i`` with the zero dims zeroed: there
+    ``cos(pi c_i . x) = cos(pi c_r . x)`` exactly, the dropped terms being exact zeros. ``r <= i``
+    (rows with fewer non-zero entries come first, :func:`datlan.features.fourier.fourier_coefficients`);
+    ``r = i`` means compute. ``(0, F)`` (compute every feature) for more than ``_REPEAT_MAX_DIMS``
+    dims or coefficients that are not whole non-negative numbers.
+
+    Examples
+    --------
+    >>> c = np.array([[0.0, 0.0], [0.0, 1.0], [1.0, 0.0], [1.0, 1.0]])
+    >>> fourier_repeats(c).tolist()  # masks 0b00, 0b01 (x_0 != 0), 0b10, 0b11
+    [[0, 0, 0, 0], [0, 0, 2, 2], [0, 1, 0, 1], [0, 1, 2, 3]]
+    """
+    coefficients = np.asarray(coefficients, dtype=np.float64)
+    n_features, d = coefficients.shape
+    whole = np.array_equal(coefficients, np.round(coefficients)) and not (coefficients < 0).any()
+    if d > _REPEAT_MAX_DIMS or not whole or n_features == 0:
+        return np.zeros((0, n_features), dtype=np.int32)
+    c = coefficients.astype(np.int64)
+    place = (int(c.max()) + 1) ** np.arange(d, dtype=np.int64)  # (d,) a row's code: its digits in that base
+    codes = c @ place                                            # (F,)
+    by_code = np.argsort(codes, kind="stable")
+    live = (np.arange(2**d)[:, None] >> np.arange(d)) & 1        # (2^d, d)
+    zeroed = (c[None, :, :] * live[:, None, :]) @ place          # (2^d, F) codes with the zero dims dropped
+    at = np.minimum(np.searchsorted(codes[by_code], zeroed), n_features - 1)
+    own = np.arange(n_features)
+    rows = np.where(codes[by_code][at] == zeroed, by_code[at], own)  # a row missing from the basis: compute
+    return np.where(rows <= own, rows, own).astype(np.int32)
+
+
+class BasisArrays(NamedTuple):
+    """One Fourier basis as the compiled kernels read it.
+
+    ``coefficients (F, d')``; ``scale (F,)``, the per-feature step size ``1 / ||c_i||`` (1 for
+    the bias); ``repeats`` (:func:`fourier_repeats`); ``table``: the features of every state
+    index of a discrete world, ``(S, F)`` for the top level and ``(R, S, G)`` (one slice per
+    region box) for the options, or an empty array to compute them.
+    """
+
+    coefficients: np.ndarray
+    scale: np.ndarray
+    repeats: np.ndarray
+    table: np.ndarray
+
+
+def basis_arrays(basis: FourierBasis, table: np.ndarray) -> BasisArrays:
+    """:class:`BasisArrays` of ``basis`` with its feature ``table`` (empty: computed)."""
+    return BasisArrays(np.ascontiguousarray(basis.coefficients_), np.ascontiguousarray(basis.alpha_scale_),
+                       fourier_repeats(basis.coefficients_), table)
+
+
 def crossing_pairs(regions: np.ndarray, next_regions: np.ndarray) -> np.ndarray:
     """Ordered pairs ``(i, j)``, ``i != j``, of the region changes seen in transitions, (P, 2) sorted.
 
@@ -364,6 +426,11 @@ def options_from_regions(
 
 # ----------------------------------------------------------------------------------------
 # compiled kernels
+#
+# Every kernel below computes each value with the same floating-point operations in the same
+# order as the per-step reference, so that fast and plain runs agree and a faster kernel leaves
+# the artifacts unchanged: work is saved by not repeating a computation (a feature equal to an
+# earlier one, a product shared by several options), never by reordering a sum.
 
 
 @njit(cache=True)
@@ -375,45 +442,74 @@ def _region(params, lookup, state, x, k_index, k_sq, votes):
 
 
 @njit(cache=True)
-def _features(params, state, x, coefficients, table, out):
-    if table.shape[0] > 0:
-        row = env_state_index(params, state)
-        for i in range(out.shape[0]):
-            out[i] = table[row, i]
-    else:
-        fourier_features(coefficients, x, out)
+def _fourier(coefficients, repeats, x, out):
+    """``cos(pi c_i . x)`` for every row of ``coefficients`` (F, d') into ``out`` (F,).
 
-
-@njit(cache=True)
-def _local_fourier(coefficients, x, low, high, out):
-    """Fourier features of ``x`` rescaled to the box ``[low, high]`` (clipped to it)."""
+    A term ``c_ij x_j`` with ``x_j = 0`` adds an exact zero, so feature ``i`` equals feature
+    ``repeats[mask, i] < i`` (``mask``: the dims with ``x_j != 0``; :func:`fourier_repeats`),
+    already written; every other feature is the sum of :func:`fourier_features`, in its order.
+    The values are bit-identical to :func:`fourier_features`; in the box of an option's region
+    most states have two or three dims at the box's lower edge, so a 4,096-feature basis of
+    Combat game6 computes a few hundred cosines instead of 4,096.
+    """
     n_features, d = coefficients.shape
+    if repeats.shape[0] == 0:
+        fourier_features(coefficients, x, out)
+        return
+    mask = 0
+    for j in range(d):
+        if x[j] != 0.0:
+            mask |= 1 << j
+    row = repeats[mask]
     for i in range(n_features):
-        dot = 0.0
-        for j in range(d):
-            u = (x[j] - low[j]) / (high[j] - low[j])
-            dot += coefficients[i, j] * min(max(u, 0.0), 1.0)
-        out[i] = np.cos(np.pi * dot)
+        r = row[i]
+        if r < i:
+            out[i] = out[r]
+        else:
+            dot = 0.0
+            for j in range(d):
+                dot += coefficients[i, j] * x[j]
+            out[i] = np.cos(np.pi * dot)
 
 
 @njit(cache=True)
-def _option_features(params, lookup, state, x, region, coef_opt, table_opt, out):
-    """``psi(s)`` (G,): order-3 features of ``s`` in the box of its region."""
-    if table_opt.shape[0] > 0:
+def _features(params, state, x, basis, out):
+    """``phi(s)`` (F,): the top level's features, from the table or computed."""
+    if basis.table.shape[0] > 0:
         row = env_state_index(params, state)
         for i in range(out.shape[0]):
-            out[i] = table_opt[region, row, i]
+            out[i] = basis.table[row, i]
     else:
-        _local_fourier(coef_opt, x, lookup.low[region], lookup.high[region], out)
+        _fourier(basis.coefficients, basis.repeats, x, out)
 
 
 @njit(cache=True)
-def _observe(params, lookup, state, x, coef_top, table_top, coef_opt, table_opt, phi, psi, k_index, k_sq, votes):
+def _local_fourier(coefficients, repeats, x, low, high, u, out):
+    """Fourier features of ``x`` rescaled to the box ``[low, high]`` (clipped to it); ``u`` (d',)
+    receives the rescaled point."""
+    for j in range(x.shape[0]):
+        u[j] = min(max((x[j] - low[j]) / (high[j] - low[j]), 0.0), 1.0)
+    _fourier(coefficients, repeats, u, out)
+
+
+@njit(cache=True)
+def _option_features(params, lookup, state, x, region, basis, u, out):
+    """``psi(s)`` (G,): order-3 features of ``s`` in the box of its region."""
+    if basis.table.shape[0] > 0:
+        row = env_state_index(params, state)
+        for i in range(out.shape[0]):
+            out[i] = basis.table[region, row, i]
+    else:
+        _local_fourier(basis.coefficients, basis.repeats, x, lookup.low[region], lookup.high[region], u, out)
+
+
+@njit(cache=True)
+def _observe(params, lookup, state, x, top, opt, phi, psi, u, k_index, k_sq, votes):
     """Scale ``state`` into ``x``, write ``phi`` (F,) and ``psi`` (G,); return its region."""
     env_scale(params, state, x)
-    _features(params, state, x, coef_top, table_top, phi)
+    _features(params, state, x, top, phi)
     region = _region(params, lookup, state, x, k_index, k_sq, votes)
-    _option_features(params, lookup, state, x, region, coef_opt, table_opt, psi)
+    _option_features(params, lookup, state, x, region, opt, u, psi)
     return region
 
 
@@ -434,11 +530,54 @@ def _scaled_dot(scale, a, b):
 
 
 @njit(cache=True)
+def _row_dots(w, f, out):
+    """``out[a] = w[a] . f`` for every row of ``w`` (A, G), each sum in the order of :func:`_dot`.
+
+    Up to four rows share one pass over ``f``: four independent sums keep the floating-point
+    unit busy where one sum waits on its previous addition (3x faster for 7 x 4,096).
+    """
+    n_rows, n = w.shape
+    a = 0
+    while a < n_rows:
+        left = n_rows - a
+        if left >= 4:
+            w0, w1, w2, w3 = w[a], w[a + 1], w[a + 2], w[a + 3]
+            s0 = s1 = s2 = s3 = 0.0
+            for i in range(n):
+                s0 += w0[i] * f[i]
+                s1 += w1[i] * f[i]
+                s2 += w2[i] * f[i]
+                s3 += w3[i] * f[i]
+            out[a], out[a + 1], out[a + 2], out[a + 3] = s0, s1, s2, s3
+            a += 4
+        elif left == 3:
+            w0, w1, w2 = w[a], w[a + 1], w[a + 2]
+            s0 = s1 = s2 = 0.0
+            for i in range(n):
+                s0 += w0[i] * f[i]
+                s1 += w1[i] * f[i]
+                s2 += w2[i] * f[i]
+            out[a], out[a + 1], out[a + 2] = s0, s1, s2
+            a += 3
+        elif left == 2:
+            w0, w1 = w[a], w[a + 1]
+            s0 = s1 = 0.0
+            for i in range(n):
+                s0 += w0[i] * f[i]
+                s1 += w1[i] * f[i]
+            out[a], out[a + 1] = s0, s1
+            a += 2
+        else:
+            out[a] = _dot(w[a], f)
+            a += 1
+
+
+@njit(cache=True)
 def _option_values(weights_o, psi, out_q):
     """``Q_o(s, .)`` into ``out_q`` (A,); returns the first greedy action."""
+    _row_dots(weights_o, psi, out_q)
     best = 0
-    for a in range(weights_o.shape[0]):
-        out_q[a] = _dot(weights_o[a], psi)
+    for a in range(1, weights_o.shape[0]):
         if out_q[a] > out_q[best]:
             best = a
     return best
@@ -495,11 +634,11 @@ def _greedy_choice(weights, phi, avail, n_avail, q_buf, rng):
 def _greedy_action(weights_o, psi, q_buf, rng):
     """An option's greedy primitive action; exact ties as in :func:`_greedy_choice`."""
     n_actions = weights_o.shape[0]
+    _row_dots(weights_o, psi, q_buf)
     best = -np.inf
     n_ties = 0
     for a in range(n_actions):
-        q = _dot(weights_o[a], psi)
-        q_buf[a] = q
+        q = q_buf[a]
         if q > best:
             best = q
             n_ties = 1
@@ -525,19 +664,28 @@ def _epsilon_greedy_choice(weights, phi, avail, n_avail, epsilon, q_buf, rng):
 @njit(cache=True)
 def _update_options(options, scale_opt, gamma, bonus, step_reward, region, action, reward, done, next_region, psi, psi2, q_buf):
     """One off-policy Q-learning step of every option whose initiation set holds ``s``."""
+    stays = not done and next_region == region
+    psi_sq = 0.0    # sum sigma psi psi and sum sigma psi psi', shared by the options of the region:
+    psi_cross = 0.0  # computed at the first of them
+    first = True
     for o in range(options.source.shape[0]):
         if options.source[o] != region:
             continue
+        if first:
+            psi_sq = _scaled_dot(scale_opt, psi, psi)
+            if stays:
+                psi_cross = _scaled_dot(scale_opt, psi, psi2)
+            first = False
         w = options.weights[o]
         # the task's prize for ending the episode is not the option's: it pays a step
         pseudo = (step_reward if done else reward) + (bonus if next_region == options.target[o] else 0.0)
-        bound = -_scaled_dot(scale_opt, psi, psi)
+        bound = -psi_sq
         target = pseudo
-        if not done and next_region == region:
+        if stays:
             best = _option_values(w, psi2, q_buf)
             target += gamma * min(max(q_buf[best], options.value_low[o]), options.value_high[o])
             if best == action:
-                bound += gamma * _scaled_dot(scale_opt, psi, psi2)
+                bound += gamma * psi_cross
         delta = target - _dot(w[action], psi)
         if bound < 0.0:
             options.alpha[o] = min(options.alpha[o], -1.0 / bound)
@@ -552,22 +700,39 @@ def _intra_option_values(
     region, action, reward, done, next_region, phi, phi2, psi, avail2, n_avail2, q_buf,
 ):
     """Intra-option value learning of the selectable options (other than the running one)
-    available in ``s`` whose greedy action there is ``action``."""
+    available in ``s`` whose greedy action there is ``action``.
+
+    The products ``sum sigma phi phi``, ``sum sigma phi phi'`` and, on leaving the region, the
+    best value in ``s'`` are the same for every such option (the updated rows are options of
+    ``s``'s region, never choices of another region's ``s'``): computed once, at the first.
+    """
+    phi_sq = 0.0
+    phi_cross = 0.0
+    best_next = 0.0
+    first = True
     for o in range(options.source.shape[0]):
         if o == running or options.source[o] != region or options.selectable_from[o] > episode:
             continue
         best = _option_values(options.weights[o], psi, q_buf)
         if q_buf[action] < q_buf[best]:
             continue
+        if first:
+            phi_sq = _scaled_dot(scale_top, phi, phi)
+            if not done:
+                if next_region == region:
+                    phi_cross = _scaled_dot(scale_top, phi, phi2)
+                else:
+                    best_next = _best_value(top_w, phi2, avail2, n_avail2)
+            first = False
         row = n_actions + o
-        bound = -_scaled_dot(scale_top, phi, phi)
+        bound = -phi_sq
         target = reward
         if not done:
             if next_region == region:
                 target += gamma * _dot(top_w[row], phi2)
-                bound += gamma * _scaled_dot(scale_top, phi, phi2)
+                bound += gamma * phi_cross
             else:
-                target += gamma * _best_value(top_w, phi2, avail2, n_avail2)
+                target += gamma * best_next
         delta = target - _dot(top_w[row], phi)
         if bound < 0.0:
             top_alpha[0] = min(top_alpha[0], -1.0 / bound)
@@ -587,9 +752,8 @@ def activate_options(options, top_w, n_actions, episode):
 
 @njit(cache=True)
 def run_episodes(
-    params, lookup, options, top_w, top_alpha, coef_top, scale_top, table_top,
-    coef_opt, scale_opt, table_opt, gamma, lam, epsilon, option_gamma, bonus, max_option_steps,
-    interrupt, first_episode, n_episodes, rng, out_returns, out_steps, out_option_steps,
+    params, lookup, options, top_w, top_alpha, top, opt, gamma, lam, epsilon, option_gamma, bonus,
+    max_option_steps, interrupt, first_episode, n_episodes, rng, out_returns, out_steps, out_option_steps,
 ):
     """Learn for ``n_episodes`` episodes numbered from ``first_episode`` (module docstring).
 
@@ -599,20 +763,23 @@ def run_episodes(
     lookup : RegionLookup
     options : OptionSet, updated in place.
     top_w : (C, F) float64, updated in place; top_alpha : (1,) float64, updated in place.
-    coef_top, coef_opt : (F, d'), (G, d') Fourier coefficients; scale_top, scale_opt their
-        ``1 / ||c_i||``; table_top, table_opt : (S, F), (S, G) feature tables or (0, .) to compute.
+    top, opt : BasisArrays
+        The top level's (order 5, F features) and the options' (order 3, G features) bases.
     out_returns : (E,) float64; out_steps, out_option_steps : (E,) int64
         Undiscounted return, primitive steps, and steps taken inside options.
     """
     n_actions = params.n_actions
     n_options = options.source.shape[0]
     n_choices = n_actions + n_options
-    n_top = coef_top.shape[0]
-    n_opt = coef_opt.shape[0]
+    n_top = top.coefficients.shape[0]
+    n_opt = opt.coefficients.shape[0]
+    scale_top = top.scale
+    scale_opt = opt.scale
     state = np.empty(params.state_dim)
     state2 = np.empty(params.state_dim)
     x = np.empty(params.feature_dims.shape[0])
     x2 = np.empty(params.feature_dims.shape[0])
+    u = np.empty(params.feature_dims.shape[0])
     phi = np.empty(n_top)
     phi2 = np.empty(n_top)
     phi0 = np.empty(n_top)
@@ -631,7 +798,7 @@ def run_episodes(
         activate_options(options, top_w, n_actions, episode)
         trace[:, :] = 0.0
         env_reset(params, rng, state)
-        region = _observe(params, lookup, state, x, coef_top, table_top, coef_opt, table_opt, phi, psi, k_index, k_sq, votes)
+        region = _observe(params, lookup, state, x, top, opt, phi, psi, u, k_index, k_sq, votes)
         n_avail = _available(options, region, episode, n_actions, avail)
         choice = _epsilon_greedy_choice(top_w, phi, avail, n_avail, epsilon, q_buf, rng)
         t = 0
@@ -656,7 +823,7 @@ def run_episodes(
                 total += reward
                 if running >= 0:
                     in_options += 1
-                region2 = _observe(params, lookup, state2, x2, coef_top, table_top, coef_opt, table_opt, phi2, psi2, k_index, k_sq, votes)
+                region2 = _observe(params, lookup, state2, x2, top, opt, phi2, psi2, u, k_index, k_sq, votes)
                 n_avail2 = _available(options, region2, episode, n_actions, avail2)
                 _intra_option_values(
                     top_w, top_alpha, options, scale_top, gamma, episode, n_actions, running,
@@ -706,20 +873,21 @@ def run_episodes(
 
 @njit(cache=True)
 def greedy_rollout(
-    params, lookup, options, top_w, coef_top, table_top, coef_opt, table_opt,
-    max_option_steps, interrupt, episode, start, max_steps, rng, noise, out_states, out_actions, out_rewards, out_choices,
+    params, lookup, options, top_w, top, opt, max_option_steps, interrupt, episode, start, max_steps, rng, noise,
+    out_states, out_actions, out_rewards, out_choices,
 ):
     """A greedy episode (no learning) from ``start``, options selectable as at ``episode``.
 
-    Fills ``out_states`` (max_steps + 1, d), and ``out_actions``, ``out_rewards``,
-    ``out_choices`` (max_steps,) with the primitive action, reward and running choice of each
-    step; returns ``(T, done)``.
+    ``top``, ``opt``: :class:`BasisArrays`. Fills ``out_states`` (max_steps + 1, d), and
+    ``out_actions``, ``out_rewards``, ``out_choices`` (max_steps,) with the primitive action,
+    reward and running choice of each step; returns ``(T, done)``.
     """
     n_actions = params.n_actions
     n_choices = n_actions + options.source.shape[0]
     x = np.empty(params.feature_dims.shape[0])
-    phi = np.empty(coef_top.shape[0])
-    psi = np.empty(coef_opt.shape[0])
+    u = np.empty(params.feature_dims.shape[0])
+    phi = np.empty(top.coefficients.shape[0])
+    psi = np.empty(opt.coefficients.shape[0])
     avail = np.empty(n_choices, dtype=np.int64)
     q_buf = np.empty(max(n_choices, 1))
     k = max(lookup.k, 1)
@@ -729,7 +897,7 @@ def greedy_rollout(
     out_states[0] = start
     t = 0
     done = False
-    region = _observe(params, lookup, out_states[0], x, coef_top, table_top, coef_opt, table_opt, phi, psi, k_index, k_sq, votes)
+    region = _observe(params, lookup, out_states[0], x, top, opt, phi, psi, u, k_index, k_sq, votes)
     while t < max_steps and not done:
         n_avail = _available(options, region, episode, n_actions, avail)
         choice = _greedy_choice(top_w, phi, avail, n_avail, q_buf, rng)
@@ -744,7 +912,7 @@ def greedy_rollout(
             out_choices[t] = choice
             t += 1
             duration += 1
-            region = _observe(params, lookup, out_states[t], x, coef_top, table_top, coef_opt, table_opt, phi, psi, k_index, k_sq, votes)
+            region = _observe(params, lookup, out_states[t], x, top, opt, phi, psi, u, k_index, k_sq, votes)
             if done or t >= max_steps or running < 0 or region != start_region or duration >= max_option_steps:
                 break
             if interrupt:
@@ -755,23 +923,24 @@ def greedy_rollout(
 
 
 @njit(cache=True)
-def _observe_options(params, lookup, state, x, coef_opt, table_opt, psi, k_index, k_sq, votes):
+def _observe_options(params, lookup, state, x, opt, psi, u, k_index, k_sq, votes):
     env_scale(params, state, x)
     region = _region(params, lookup, state, x, k_index, k_sq, votes)
-    _option_features(params, lookup, state, x, region, coef_opt, table_opt, psi)
+    _option_features(params, lookup, state, x, region, opt, u, psi)
     return region
 
 
 @njit(cache=True)
-def replay_options(params, lookup, options, coef_opt, scale_opt, table_opt, gamma, bonus,
-                   states, actions, rewards, next_states, dones, passes):
+def replay_options(params, lookup, options, opt, gamma, bonus, states, actions, rewards, next_states, dones, passes):
     """Off-policy option learning over recorded transitions, ``passes`` times in order.
 
-    ``states``, ``next_states`` (T, d); ``actions`` (T,) int64; ``rewards`` (T,); ``dones`` (T,) bool.
+    ``opt``: the options' :class:`BasisArrays`; ``states``, ``next_states`` (T, d); ``actions``
+    (T,) int64; ``rewards`` (T,); ``dones`` (T,) bool.
     """
     n = states.shape[0]
-    n_opt = coef_opt.shape[0]
+    n_opt = opt.coefficients.shape[0]
     x = np.empty(params.feature_dims.shape[0])
+    u = np.empty(params.feature_dims.shape[0])
     k = max(lookup.k, 1)
     k_index = np.empty(k, dtype=np.int64)
     k_sq = np.empty(k)
@@ -782,11 +951,11 @@ def replay_options(params, lookup, options, coef_opt, scale_opt, table_opt, gamm
     psis = np.empty((n, n_opt))  # (T, G)
     psis2 = np.empty((n, n_opt))  # (T, G)
     for t in range(n):
-        regions[t] = _observe_options(params, lookup, states[t], x, coef_opt, table_opt, psis[t], k_index, k_sq, votes)
-        regions2[t] = _observe_options(params, lookup, next_states[t], x, coef_opt, table_opt, psis2[t], k_index, k_sq, votes)
+        regions[t] = _observe_options(params, lookup, states[t], x, opt, psis[t], u, k_index, k_sq, votes)
+        regions2[t] = _observe_options(params, lookup, next_states[t], x, opt, psis2[t], u, k_index, k_sq, votes)
     for _ in range(passes):
         for t in range(n):
-            _update_options(options, scale_opt, gamma, bonus, params.step_reward, regions[t], actions[t], rewards[t],
+            _update_options(options, opt.scale, gamma, bonus, params.step_reward, regions[t], actions[t], rewards[t],
                             dones[t], regions2[t], psis[t], psis2[t], q_buf)
 
 
@@ -813,15 +982,14 @@ class Engine:
         self.option_basis = option_basis
         self.lookup = lookup
         self.config = config
-        self.table_top_ = feature_table(world, top_basis)  # (S, F) or (0, F)
-        self.table_opt_ = option_feature_table(world, option_basis, lookup)  # (R, S, G) or (0, 0, G)
+        self.top_arrays_ = basis_arrays(top_basis, feature_table(world, top_basis))  # table (S, F) or (0, F)
+        self.option_arrays_ = basis_arrays(option_basis, option_feature_table(world, option_basis, lookup))  # (R, S, G)
 
     def replay(self, options: OptionSet, transitions: Transitions, passes: int | None = None) -> None:
         """Train the option policies off policy on ``transitions`` (in place)."""
         cfg = self.config
         replay_options(
-            self.world.params, self.lookup, options, self.option_basis.coefficients_,
-            self.option_basis.alpha_scale_, self.table_opt_, cfg.option_gamma, cfg.subgoal_bonus,
+            self.world.params, self.lookup, options, self.option_arrays_, cfg.option_gamma, cfg.subgoal_bonus,
             np.ascontiguousarray(transitions.state), np.ascontiguousarray(transitions.action, dtype=np.int64),
             np.ascontiguousarray(transitions.reward), np.ascontiguousarray(transitions.next_state),
             np.ascontiguousarray(transitions.done, dtype=np.bool_),
@@ -837,9 +1005,7 @@ class Engine:
         steps = np.empty(n_episodes, dtype=np.int64)  # (E,)
         option_steps = np.empty(n_episodes, dtype=np.int64)  # (E,)
         run_episodes(
-            self.world.params, self.lookup, options, top.weights, top.alpha,
-            self.top_basis.coefficients_, self.top_basis.alpha_scale_, self.table_top_,
-            self.option_basis.coefficients_, self.option_basis.alpha_scale_, self.table_opt_,
+            self.world.params, self.lookup, options, top.weights, top.alpha, self.top_arrays_, self.option_arrays_,
             cfg.gamma, cfg.lam, cfg.epsilon if epsilon is None else float(epsilon), cfg.option_gamma, cfg.subgoal_bonus,
             cfg.max_option_steps, cfg.interrupt, int(first_episode), int(n_episodes), rng, returns, steps, option_steps,
         )
@@ -854,8 +1020,8 @@ class Engine:
         rewards = np.empty(cap)
         choices = np.empty(cap, dtype=np.int64)
         n, done = greedy_rollout(
-            self.world.params, self.lookup, options, top.weights, self.top_basis.coefficients_,
-            self.table_top_, self.option_basis.coefficients_, self.table_opt_, self.config.max_option_steps,
+            self.world.params, self.lookup, options, top.weights, self.top_arrays_, self.option_arrays_,
+            self.config.max_option_steps,
             self.config.interrupt, int(episode), np.asarray(start, dtype=np.float64), cap, rng, noise, states, actions, rewards, choices,
         )
         trajectory = Trajectory(states[: n + 1].copy(), actions[:n].copy(), rewards[:n].copy(), bool(done))

@@ -7,14 +7,20 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from datlan.agents.options import (
     Engine,
     EngineConfig,
     OptionSet,
     TopLevel,
+    _dot,
+    _fourier,
+    _row_dots,
     activate_options,
     crossing_pairs,
+    fourier_repeats,
     options_from_regions,
     region_boxes,
     region_lookup,
@@ -24,7 +30,7 @@ from datlan.agents.options import (
 )
 from datlan.agents.gsl import GslConfig
 from datlan.agents.runner import explore
-from datlan.features.fourier import FourierBasis
+from datlan.features.fourier import FourierBasis, fourier_features
 from datlan.skills.connectivity import ConnectivityConfig, connectivity_graph
 from datlan.skills.regions import RegionConfig, accessible_regions, regions_from_labels
 
@@ -84,12 +90,18 @@ def test_fast_replay_matches_plain(classic):
     np.testing.assert_allclose(fast.alpha, plain.alpha, rtol=1e-12)
 
 
-@pytest.mark.parametrize("world_name, interrupt", [("classic", False), ("classic", True), ("game1", False)])
-def test_fast_run_matches_plain(world_name, interrupt, classic):
+# game5: 6 dims, so the options' full order-3 basis has 4^6 = 4,096 features (the kernel reuses
+# repeated features and shares products between options). The plain reference sums with BLAS,
+# so a Q-value that should be 0 can differ in sign by rounding and flip a tie; with 4,096
+# features some seeds meet such a flip within 6 episodes (game5 seed 3 does, before and after
+# the kernel's speed-ups); seed 1 does not.
+@pytest.mark.parametrize("world_name, seed, interrupt", [("classic", 0, False), ("classic", 0, True),
+                                                         ("game1", 3, False), ("game5", 1, True)])
+def test_fast_run_matches_plain(world_name, seed, interrupt, classic):
     if world_name == "classic":
         world, tr, graph, regions, engine = classic
     else:
-        world, tr, graph, regions, engine = _setup("game1", seed=3)
+        world, tr, graph, regions, engine = _setup(world_name, seed=seed)
     engine = Engine(world, engine.top_basis, engine.option_basis, engine.lookup,
                     dataclasses.replace(engine.config, interrupt=interrupt))
     options, top = _fresh(engine, regions)
@@ -216,3 +228,42 @@ def test_option_policies_reach_their_target_room():
                 if done or engine.regions(state)[0] != options.source[o]:
                     break
             assert engine.regions(state)[0] == options.target[o], (o, start)
+
+
+@pytest.mark.parametrize("d, order, kind", [(2, 3, "full"), (6, 3, "full"), (6, 5, "coupled"), (4, 2, "independent")])
+def test_fourier_repeats_name_the_row_with_the_zero_dims_dropped(d, order, kind):
+    basis = FourierBasis(d, order, kind)
+    repeats = fourier_repeats(basis.coefficients_)
+    assert repeats.shape == (2**d, basis.n_features)
+    for mask in range(2**d):
+        live = (mask >> np.arange(d)) & 1
+        np.testing.assert_array_equal(basis.coefficients_[repeats[mask]], basis.coefficients_ * live)
+        assert (repeats[mask] <= np.arange(basis.n_features)).all()  # filled before it is copied
+    np.testing.assert_array_equal(repeats[-1], np.arange(basis.n_features))  # no zero: compute all
+
+
+def test_fourier_repeats_off_for_coefficients_it_cannot_encode():
+    assert fourier_repeats(np.array([[0.0, 0.5], [1.0, 0.0]])).shape == (0, 2)
+    assert fourier_repeats(np.zeros((1, 9))).shape == (0, 1)  # more dims than the table covers
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.sampled_from([0.0, 0.0, 1.0, 0.25, 1.0 / 3.0, 0.7071]), min_size=6, max_size=6),
+       st.sampled_from([(6, 3, "full"), (6, 5, "coupled")]))
+def test_fourier_with_repeats_is_bit_identical_to_fourier_features(x, basis_args):
+    basis = FourierBasis(*basis_args)
+    x = np.array(x)
+    fast, plain = np.empty(basis.n_features), np.empty(basis.n_features)
+    _fourier(basis.coefficients_, fourier_repeats(basis.coefficients_), x, fast)
+    fourier_features(basis.coefficients_, x, plain)
+    assert fast.tobytes() == plain.tobytes()
+
+
+@pytest.mark.parametrize("n_rows", [1, 2, 3, 4, 5, 7, 9])
+def test_row_dots_are_bit_identical_to_one_dot_per_row(n_rows):
+    rng = np.random.default_rng(n_rows)
+    w, f = rng.normal(size=(n_rows, 4096)), rng.normal(size=4096)
+    out = np.empty(n_rows)
+    _row_dots(w, f, out)
+    assert out.tobytes() == np.array([_dot(row, f) for row in w]).tobytes()
+
