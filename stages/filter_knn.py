@@ -4,9 +4,9 @@
 
 In the DANN feature space, a target sample is kept when its nearest target neighbours agree
 with its predicted skill; each kept sample maps to its nearest source sample of the same skill,
-and each target action to the source action with the most similar effect. This is what a
-DATL_AN agent does after its DANN (:meth:`datlan.agents.datlan.DatlanAgent`); learn_target
-checks that the agents kept these very samples.
+and each target action to the source action with the most similar effect. These are the library
+calls a DATL_AN agent makes after its DANN (:func:`datlan.agents.datlan.transfer_inputs`);
+learn_target gives the agents these kept samples and this mapping instead of recomputing them.
 
 Reads
     ``<paths.samples>/<scenario>/samples.parquet``, ``<paths.dann>/<scenario>/predictions.parquet``,
@@ -23,11 +23,11 @@ import pandas as pd
 
 from datlan.envs import make_env
 from datlan.io import read_frame, write_table
-from datlan.transfer.knn import knn_filter
+from datlan.transfer.knn import keep_mask
 from datlan.transfer.mapping import inter_task_mapping
 from stages._common import KEPT, PREDICTIONS, SAMPLES, Stage, domain_arrays, stage_main
 
-__all__ = ["run", "main", "effects", "keep_mask"]
+__all__ = ["run", "main", "effects"]
 
 
 def effects(x: np.ndarray, env) -> np.ndarray:
@@ -38,13 +38,6 @@ def effects(x: np.ndarray, env) -> np.ndarray:
     d, n_actions = env.state_dim, env.n_actions
     per_action = x[:, d:].reshape(len(x), n_actions, -1)  # (N, A, d + 1 [+ 1])
     return per_action[:, :, : d + 1]
-
-
-def keep_mask(z: np.ndarray, labels: np.ndarray, stage: Stage) -> np.ndarray:
-    """The KNN filter with the DATL_AN agent's two edge rules: too few samples to have ``k``
-    neighbours keeps all, and an empty result keeps all rather than leaving no regions."""
-    kept = knn_filter(z, labels, stage.cfg.knn) if len(z) > stage.cfg.knn.k else np.ones(len(z), dtype=bool)
-    return kept if kept.any() else np.ones(len(z), dtype=bool)
 
 
 def run(stage: Stage) -> None:
@@ -63,7 +56,7 @@ def run(stage: Stage) -> None:
         tgt = mine[mine["domain"] == "target"].sort_values("index")
         z_source, z_target = np.stack(src["embedding"]), np.stack(tgt["embedding"])
         labels = tgt["predicted_skill"].to_numpy(dtype=np.int64)
-        kept = keep_mask(z_target, labels, stage)
+        kept = keep_mask(z_target, labels, stage.cfg.knn)
         mapping = inter_task_mapping(z_target[kept], z_source, effects(target_x, target_env)[kept],
                                      effects(source_x, source_env), labels[kept],
                                      source["label"].to_numpy(dtype=np.int64))

@@ -2,17 +2,21 @@
 
     python -m stages.learn_target scenario=S3
 
-Each agent starts from the source knowledge of learn_source, explores with the shared
-generator, builds its samples, trains its DANN, filters, maps, admits skills by its fitness
+Each agent starts from the source knowledge of learn_source and explores with the shared
+generator, so that it sees explore's episodes and builds export_samples' target samples. It does
+not train a DANN of its own: it takes train_dann's skill ids and filter_knn's kept samples and
+mapping for its seed (:class:`datlan.agents.datlan.TransferInputs`), admits skills by its fitness
 (matching for MF, trajectory for TF), sets the options by Algorithm 1, lets them gestate and
-learns the rest of the episodes. The stage checks that the agent's DANN labels and kept samples
-are those of train_dann and filter_knn, so that the pipeline's transfer artifacts are exactly
-what the agents used.
+learns the rest of the episodes. The agent checks that its generator draws the DANN seed that
+export_samples recorded (its exploration and queries are the ones the artifacts were made from)
+and this stage that filter_knn's skill ids are train_dann's, so that the transfer artifacts are
+exactly what the agents used.
 
 Reads
     ``<paths.source>/<source env>/knowledge_seed_<seed>.safetensors``,
+    ``<paths.samples>/<scenario>/samples.parquet`` (the DANN seeds in its metadata),
     ``<paths.dann>/<scenario>/predictions.parquet``, ``<paths.knn>/<scenario>/kept.parquet``,
-    conf/agent/datlan_mf.yaml, datlan_tf.yaml, conf/dann/, conf/knn/.
+    conf/agent/datlan_mf.yaml, datlan_tf.yaml.
 Writes ``<paths.target>/<scenario>/``
     ``<agent>_seed_<seed>.safetensors`` (learned arrays and the transfer's results: fitness,
     admissible skills, transferred options), ``curves.parquet``, ``evaluation.parquet``,
@@ -24,30 +28,45 @@ from __future__ import annotations
 import numpy as np
 import pandas as pd
 
-from datlan.agents.datlan import DatlanAgent
+from datlan.agents.datlan import DatlanAgent, TransferInputs
 from datlan.config import TRANSFER_AGENTS
 from datlan.envs import make_env
-from datlan.io import read_frame, save_model
+from datlan.io import read_frame, read_metadata, save_model
+from datlan.transfer.mapping import InterTaskMapping
 from stages import export_samples
-from stages._common import KEPT, PREDICTIONS, Stage, learn_record, record_summary, seed_file, stage_main
+from stages._common import KEPT, PREDICTIONS, SAMPLES, Stage, learn_record, record_summary, seed_file, stage_main
 
-__all__ = ["run", "main", "check_transfer"]
+__all__ = ["run", "main", "transfer_inputs"]
 
 
-def check_transfer(agent: DatlanAgent, seed: int, predictions: pd.DataFrame, kept: pd.DataFrame, where: str) -> None:
-    """The agent's DANN labels and KNN survivors must be the pipeline's (train_dann, filter_knn)."""
-    t = agent.transfer_
+def transfer_inputs(predictions: pd.DataFrame, kept: pd.DataFrame, seed: int, dann_seed: int,
+                    where: str) -> TransferInputs:
+    """train_dann's skill ids and filter_knn's kept samples and mapping of seed ``seed``.
+
+    The mapping's squared distances are filter_knn's ``distance`` column squared (the agent
+    only records them).
+    """
     labels = predictions[(predictions["seed"] == seed) & (predictions["domain"] == "target")].sort_values("index")
-    survivors = kept[kept["seed"] == seed].sort_values("index")
-    if not np.array_equal(labels["predicted_skill"].to_numpy(), t.target_labels):
-        raise RuntimeError(f"{where} seed {seed}: {agent.name}'s DANN labels differ from train_dann@{where}'s")
-    if not np.array_equal(survivors["index"].to_numpy(), np.flatnonzero(t.kept)):
-        raise RuntimeError(f"{where} seed {seed}: {agent.name}'s kept samples differ from filter_knn@{where}'s")
+    rows = kept[kept["seed"] == seed].sort_values("index")
+    target_labels = labels["predicted_skill"].to_numpy(dtype=np.int64, copy=True)  # (N_T,), saved with the agent
+    index = rows["index"].to_numpy(dtype=np.int64)                        # (n_kept,)
+    if not np.array_equal(labels["index"].to_numpy(), np.arange(len(labels))) or not np.isin(index, labels["index"]).all():
+        raise RuntimeError(f"{where} seed {seed}: train_dann's and filter_knn's sample indices do not match")
+    if not np.array_equal(rows["predicted_skill"].to_numpy(dtype=np.int64), target_labels[index]):
+        raise RuntimeError(f"{where} seed {seed}: filter_knn's skill ids differ from train_dann's")
+    mask = np.zeros(len(target_labels), dtype=bool)
+    mask[index] = True
+    mapping = InterTaskMapping(source_index=rows["source_index"].to_numpy(dtype=np.int64, copy=True),
+                               sq_distance=rows["distance"].to_numpy(dtype=np.float64) ** 2,
+                               action_map=np.stack(rows["action_map"].to_numpy()).astype(np.int64))  # (n_kept, A)
+    return TransferInputs(int(dann_seed), target_labels, mask, mapping)
 
 
 def run(stage: Stage) -> None:
     scenario = stage.scenario
     env = make_env(scenario.target)
+    samples = f"{stage.cfg.paths.samples}/{scenario.name}/{SAMPLES}"
+    dann_seeds = stage.read(read_metadata, samples, f"export_samples@{scenario.name}")["dann_seeds"]
     predictions = stage.read(read_frame, f"{stage.cfg.paths.dann}/{scenario.name}/{PREDICTIONS}",
                              f"train_dann@{scenario.name}", schema="dann_predictions")
     kept = stage.read(read_frame, f"{stage.cfg.paths.knn}/{scenario.name}/{KEPT}",
@@ -56,10 +75,10 @@ def run(stage: Stage) -> None:
     records, models = [], {}
     for seed in stage.progress(stage.seeds, scenario.name):
         knowledge = export_samples.read_knowledge(stage, seed)
+        transfer = transfer_inputs(predictions, kept, seed, dann_seeds[str(seed)], scenario.name)
         for name in agents:
-            agent = DatlanAgent(getattr(stage.cfg.agents, name), knowledge, stage.cfg.dann, stage.cfg.knn, name=name)
+            agent = DatlanAgent(getattr(stage.cfg.agents, name), knowledge, name=name, transfer=transfer)
             record = learn_record(agent, env, seed, stage.cfg.profile.n_episodes)
-            check_transfer(agent, seed, predictions, kept, scenario.name)
             records.append(record)
             models[seed_file(name, seed)] = agent.arrays()
             t = agent.transfer_
@@ -71,7 +90,7 @@ def run(stage: Stage) -> None:
         stage.write_records(out, records, scenario.name, env=env.name)
 
 
-main = stage_main("learn_target", run, needs="scenario", reads=("agents", "dann", "knn"))
+main = stage_main("learn_target", run, needs="scenario", reads=("agents",))
 
 if __name__ == "__main__":
     main()

@@ -7,7 +7,8 @@ The agent learns a target task with the skills of a source agent, moved across b
    and these queries count as interactions;
 3. a DANN (:class:`datlan.transfer.dann.DANN`) learns from the source samples labelled with
    skill ids and the unlabelled target samples; it gives each target sample a skill id;
-4. the KNN filter drops target samples whose neighbours in the DANN feature space disagree;
+4. the KNN filter drops target samples whose neighbours in the DANN feature space disagree,
+   and the inter-task mapping pairs each kept sample with a source sample and action;
 5. the kept samples define the target regions (a state's region is the majority skill id of
    its nearest kept samples, in the target's scaled state space) and the inter-task mapping;
 6. the fitness (matching for MF, trajectory for TF) admits skills; each admissible source
@@ -21,7 +22,10 @@ The agent learns a target task with the skills of a source agent, moved across b
 
 :class:`SourceKnowledge` is everything the transfer needs from the source (samples, labels,
 option values, region graph), made from a learned :class:`datlan.agents.gsl.GSL`.
-:class:`DatlanAgent` implements the runner's ``Agent`` protocol.
+:class:`DatlanAgent` implements the runner's ``Agent`` protocol. By default it computes steps 3-4
+itself; given a :class:`TransferInputs` (what the pipeline's train_dann and filter_knn stages
+wrote for its seed) it takes their results instead, and learns exactly as if it had computed
+them: the DANN is trained once per scenario and seed, not once per agent.
 
 Shapes: ``N_S``/``N_T`` source/target samples, ``A``/``A_S`` target/source actions, ``O``/``O_S``
 target/source options, ``R`` source regions, ``G`` option features, ``d`` state dims.
@@ -53,11 +57,12 @@ from datlan.transfer.algorithm1 import regress_option_weights, regression_target
 from datlan.transfer.dann import DANN, DannConfig
 from datlan.transfer.fitness import FitnessConfig, admissible, matching_fitness, trajectory_fitness
 from datlan.transfer.gestation import border_initial_values, border_mask
-from datlan.transfer.knn import KnnConfig, knn_filter
+from datlan.transfer.knn import KnnConfig, keep_mask
 from datlan.transfer.mapping import InterTaskMapping, inter_task_mapping
 from datlan.transfer.samples import SampleConfig, Samples, monte_carlo_q, query_samples, unique_states
 
-__all__ = ["DatlanConfig", "SourceKnowledge", "TransferResult", "DatlanAgent", "target_region_lookup"]
+__all__ = ["DatlanConfig", "SourceKnowledge", "TransferInputs", "transfer_inputs", "TransferResult", "DatlanAgent",
+           "target_region_lookup"]
 
 
 @dataclass(frozen=True)
@@ -204,6 +209,78 @@ class SourceKnowledge:
 
 
 @dataclass(frozen=True)
+class TransferInputs:
+    """The results of the DANN and the KNN filter on an agent's target samples (steps 3-4).
+
+    :func:`transfer_inputs` computes them from a fitted DANN; the pipeline reads them from
+    train_dann's predictions and filter_knn's kept samples. A :class:`DatlanAgent` given them
+    skips its own DANN, filter and mapping.
+
+    Attributes
+    ----------
+    dann_seed : int
+        Seed of the DANN that labelled the samples: the draw the agent's generator makes after
+        building its samples. The agent checks it draws this very seed, which ties the inputs to
+        its exploration and sample queries.
+    target_labels : (N_T,) int64
+        DANN skill id of every target sample.
+    kept : (N_T,) bool
+        Survivors of the KNN filter (:func:`datlan.transfer.knn.keep_mask`).
+    mapping : InterTaskMapping
+        Of the kept samples, in sample order (``(n_kept,)`` rows).
+    """
+
+    dann_seed: int
+    target_labels: np.ndarray
+    kept: np.ndarray
+    mapping: InterTaskMapping
+
+    def check(self, dann_seed: int, n_samples: int, n_actions: int) -> None:
+        """Fail unless these inputs fit an agent that drew ``dann_seed`` and built ``n_samples``
+        target samples of ``n_actions`` actions."""
+        if int(dann_seed) != int(self.dann_seed):
+            raise ValueError(f"the transfer inputs were made with DANN seed {self.dann_seed}, but this agent's "
+                             f"exploration and sample queries lead to seed {dann_seed}: they belong to another "
+                             "run (in the pipeline: rerun export_samples, train_dann and filter_knn)")
+        if np.asarray(self.kept).dtype != np.bool_:
+            raise ValueError(f"transfer inputs: kept must be a bool mask, got dtype {np.asarray(self.kept).dtype}")
+        n_kept = int(np.count_nonzero(self.kept))
+        shapes = {"target_labels": (np.shape(self.target_labels), (n_samples,)),
+                  "kept": (np.shape(self.kept), (n_samples,)),
+                  "mapping.source_index": (np.shape(self.mapping.source_index), (n_kept,)),
+                  "mapping.action_map": (np.shape(self.mapping.action_map), (n_kept, n_actions))}
+        for name, (got, want) in shapes.items():
+            if got != want:
+                raise ValueError(f"transfer inputs: {name} has shape {got}, expected {want} for "
+                                 f"{n_samples} target samples of {n_actions} actions")
+        if n_kept == 0:
+            raise ValueError("transfer inputs keep no target sample; the KNN filter keeps all rather than none")
+
+
+def transfer_inputs(dann: DANN, dann_seed: int, source: SourceKnowledge, target: Samples,
+                    knn: KnnConfig = KnnConfig()) -> TransferInputs:
+    """Steps 3-4 with a fitted DANN: skill ids of the target samples, KNN filter, mapping M.
+
+    Parameters
+    ----------
+    dann : DANN
+        Fitted on ``source.samples.x`` (labelled) and ``target.x``.
+    dann_seed : int
+        The seed it was fitted with.
+    source : SourceKnowledge
+    target : Samples
+        The agent's target samples (``N_T``).
+    knn : KnnConfig
+    """
+    labels = dann.predict(target.x, "target").astype(np.int64)  # (N_T,)
+    z_target = dann.embed(target.x, "target")                   # (N_T, F)
+    kept = keep_mask(z_target, labels, knn)                     # (N_T,)
+    mapping = inter_task_mapping(z_target[kept], dann.embed(source.samples.x, "source"), target.effects[kept],
+                                 source.samples.effects, labels[kept], source.labels)
+    return TransferInputs(int(dann_seed), labels, kept, mapping)
+
+
+@dataclass(frozen=True)
 class TransferResult:
     """What the transfer phase produced, for inspection and the pipeline's artifacts.
 
@@ -221,8 +298,6 @@ class TransferResult:
     admissible : (R,) bool
     source_option : (O,) int64
         Source option each target option came from.
-    domain_accuracy : float
-        DANN domain classifier's balanced accuracy on all samples.
     queries : int
         Environment queries spent building the target samples.
     """
@@ -234,7 +309,6 @@ class TransferResult:
     fitness: np.ndarray
     admissible: np.ndarray
     source_option: np.ndarray
-    domain_accuracy: float
     queries: int
 
 
@@ -272,13 +346,18 @@ class DatlanAgent:
     source : SourceKnowledge
     dann : DannConfig
     knn : KnnConfig
+        Used only when ``transfer`` is not given.
     name : str
         Agent name in the records (``datlan_mf`` or ``datlan_tf``).
+    transfer : TransferInputs, optional
+        The DANN's and the KNN filter's results for this agent's seed, made beforehand (the
+        pipeline's train_dann and filter_knn); by default the agent computes them.
 
     Attributes
     ----------
     transitions_ : Transitions
-    dann_ : DANN
+    dann_ : DANN or None
+        The DANN the agent trained; None when it was given ``transfer``.
     transfer_ : TransferResult
     lookup_ : RegionLookup
     options_ : OptionSet
@@ -290,12 +369,13 @@ class DatlanAgent:
     """
 
     def __init__(self, config: DatlanConfig, source: SourceKnowledge, dann: DannConfig = DannConfig(),
-                 knn: KnnConfig = KnnConfig(), name: str | None = None):
+                 knn: KnnConfig = KnnConfig(), name: str | None = None, transfer: TransferInputs | None = None):
         self.config = config
         self.source = source
         self.dann = dann
         self.knn = knn
         self.name = name or ("datlan_mf" if config.fitness.kind == "matching" else "datlan_tf")
+        self.transfer = transfer
 
     # -- the transfer (episodes 1-10 and what follows them) ---------------------------------
 
@@ -309,16 +389,15 @@ class DatlanAgent:
         target = query_samples(env, states, rng, cfg.samples, q)
         queries = len(target) * env.n_actions
 
-        source_x, target_x = src.samples.x, target.x
-        self.dann_ = DANN(self.dann).fit(source_x, src.labels, target_x, seed=int(rng.integers(2**31)))
-        labels = self.dann_.predict(target_x, "target").astype(np.int64)  # (N_T,)
-        z_target = self.dann_.embed(target_x, "target")                  # (N_T, F)
-        kept = (knn_filter(z_target, labels, self.knn) if len(target) > self.knn.k
-                else np.ones(len(target), dtype=bool))
-        if not kept.any():  # nothing survives: fall back to every sample rather than no regions
-            kept[:] = True
-        mapping = inter_task_mapping(z_target[kept], self.dann_.embed(source_x, "source"),
-                                     target.effects[kept], src.samples.effects, labels[kept], src.labels)
+        dann_seed = int(rng.integers(2**31))  # drawn on both paths, so that learning draws the same numbers
+        if self.transfer is None:
+            self.dann_ = DANN(self.dann).fit(src.samples.x, src.labels, target.x, seed=dann_seed)
+            inputs = transfer_inputs(self.dann_, dann_seed, src, target, self.knn)
+        else:
+            self.dann_ = None
+            inputs = self.transfer
+            inputs.check(dann_seed, len(target), env.n_actions)
+        labels, kept, mapping = inputs.target_labels, inputs.kept, inputs.mapping
 
         self.lookup_ = target_region_lookup(env, states[kept], labels[kept], src.n_regions, cfg.n_nearest)
         self.top_basis_ = FourierBasis(env.n_features_in, cfg.order, cfg.basis, cfg.max_full_features)
@@ -367,8 +446,7 @@ class DatlanAgent:
         self._target_states = target.states
         self.transfer_ = TransferResult(
             target_samples=target, target_labels=labels, kept=kept, mapping=mapping, fitness=fitness,
-            admissible=is_admissible, source_option=chosen.astype(np.int64),
-            domain_accuracy=self.dann_.domain_accuracy(source_x, target_x), queries=int(queries))
+            admissible=is_admissible, source_option=chosen.astype(np.int64), queries=int(queries))
         self.episodes_ = cfg.n_random_episodes
         self.option_steps_ = np.zeros(cfg.n_random_episodes, dtype=np.int64)
         self._maybe_end_gestation()

@@ -28,7 +28,8 @@ from dataclasses import dataclass
 import numpy as np
 from numba import njit
 
-__all__ = ["KnnConfig", "nearest_neighbours", "nearest_neighbours_plain", "neighbour_agreement", "knn_filter"]
+__all__ = ["KnnConfig", "nearest_neighbours", "nearest_neighbours_plain", "neighbour_agreement", "knn_filter",
+           "keep_mask"]
 
 _RULES = ("majority", "unanimity")
 
@@ -247,3 +248,34 @@ def knn_filter(features, labels, config: KnnConfig = KnnConfig()) -> np.ndarray:
     if config.rule == "majority":
         return 2 * agree > config.k
     return agree == config.k
+
+
+def keep_mask(features, labels, config: KnnConfig = KnnConfig()) -> np.ndarray:
+    """The KNN filter as DATL_AN applies it to its target samples: :func:`knn_filter` with two
+    edge rules.
+
+    With ``k`` or fewer samples no sample has ``k`` neighbours: all are kept. When no sample
+    survives, all are kept too: the target regions are built on the kept samples, and none
+    would leave the target without regions.
+
+    Parameters
+    ----------
+    features : array (N, F)
+    labels : int array (N,)
+    config : KnnConfig
+
+    Returns
+    -------
+    bool array (N,)
+
+    Examples
+    --------
+    >>> keep_mask(np.zeros((3, 1)), np.array([0, 1, 2]), KnnConfig(k=5)).tolist()
+    [True, True, True]
+    """
+    features = _check_features(features, "features")
+    if len(features) <= config.k:
+        return np.ones(len(features), dtype=bool)
+    kept = knn_filter(features, labels, config)
+    return kept if kept.any() else np.ones(len(features), dtype=bool)
+

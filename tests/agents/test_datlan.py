@@ -9,15 +9,22 @@ import pytest
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "skills"))
 from gsl_worlds import load_world  # noqa: E402
 
-from datlan.agents.datlan import DatlanAgent, DatlanConfig, SourceKnowledge  # noqa: E402
+from datlan.agents.datlan import (  # noqa: E402
+    DatlanAgent,
+    DatlanConfig,
+    SourceKnowledge,
+    TransferInputs,
+    transfer_inputs,
+)
 from datlan.agents.gsl import GSL  # noqa: E402
-from datlan.agents.runner import run_seeds  # noqa: E402
+from datlan.agents.runner import explore, run_seeds  # noqa: E402
 from datlan.rng import make_rng  # noqa: E402
-from datlan.transfer.dann import DannConfig  # noqa: E402
+from datlan.transfer.dann import DANN, DannConfig  # noqa: E402
+from datlan.transfer.samples import query_samples, unique_states  # noqa: E402
 from datlan.transfer.fitness import FitnessConfig  # noqa: E402
 from datlan.transfer.gestation import border_mask  # noqa: E402
 
-DANN = DannConfig(n_steps=300, eval_every=100)
+DANN_CONFIG = DannConfig(n_steps=300, eval_every=100)
 GESTATION = 3
 
 
@@ -31,7 +38,7 @@ def classic_source():
 
 def make_agent(source, kind="matching", gestation=GESTATION, initial_value="option"):
     cfg = DatlanConfig(gestation_episodes=gestation, fitness=FitnessConfig(kind=kind), initial_value=initial_value)
-    return DatlanAgent(cfg, source, DANN)
+    return DatlanAgent(cfg, source, DANN_CONFIG)
 
 
 def test_source_knowledge_shapes_and_round_trip(classic_source):
@@ -100,6 +107,51 @@ def test_same_seed_same_learning(classic_source):
     curves = [make_agent(source).learn(world, 15, make_rng(3, "target")) for _ in range(2)]
     assert np.array_equal(curves[0].returns, curves[1].returns)
     assert np.array_equal(curves[0].interactions, curves[1].interactions)
+
+
+def _pipeline_inputs(world, source, seed_name, config: DatlanConfig) -> TransferInputs:
+    """What export_samples, train_dann and filter_knn make for an agent: the same exploration
+    and sample queries (same generator), a DANN of its own, then the library's filter and map."""
+    rng = make_rng(*seed_name)
+    target = query_samples(world, unique_states(explore(world, config.n_random_episodes, rng).state), rng,
+                           config.samples)
+    dann_seed = int(rng.integers(2**31))
+    dann = DANN(DANN_CONFIG).fit(source.samples.x, source.labels, target.x, seed=dann_seed)
+    dann = DANN.from_state(dann.state_dict(), dann.config_dict())  # as train_dann saves it
+    return transfer_inputs(dann, dann_seed, source, target)
+
+
+@pytest.mark.parametrize("kind", ["matching", "trajectory"])
+def test_given_transfer_inputs_learn_exactly_as_computing_them(classic_source, kind):
+    world, _, source = classic_source
+    seed = (5, "target")
+    inputs = _pipeline_inputs(world, source, seed, make_agent(source, kind).config)
+    runs = []
+    for transfer in (None, inputs):
+        agent = DatlanAgent(make_agent(source, kind).config, source, DANN_CONFIG, transfer=transfer)
+        curve = agent.learn(world, 10 + GESTATION + 4, make_rng(*seed))
+        runs.append((agent, curve, agent.evaluate(world, make_rng(5, "eval"))))
+    (computed, curve_a, eval_a), (given, curve_b, eval_b) = runs
+    assert computed.dann_ is not None and given.dann_ is None
+    for a, b in ((curve_a.returns, curve_b.returns), (curve_a.steps, curve_b.steps),
+                 (curve_a.interactions, curve_b.interactions), (eval_a.returns, eval_b.returns)):
+        assert a.tobytes() == b.tobytes()
+    arrays_a, arrays_b = computed.arrays(), given.arrays()
+    assert arrays_a.keys() == arrays_b.keys()
+    for key in arrays_a:
+        assert arrays_a[key].tobytes() == arrays_b[key].tobytes(), key
+    assert computed.option_steps_[10 + GESTATION:].sum() > 0  # the transferred options were used
+
+
+def test_transfer_inputs_of_another_run_are_refused(classic_source):
+    world, _, source = classic_source
+    inputs = _pipeline_inputs(world, source, (6, "target"), make_agent(source).config)
+    agent = DatlanAgent(make_agent(source).config, source, DANN_CONFIG, transfer=inputs)
+    with pytest.raises(ValueError, match="DANN seed"):
+        agent.learn(world, 12, make_rng(7, "target"))
+    short = TransferInputs(inputs.dann_seed, inputs.target_labels[:-1], inputs.kept, inputs.mapping)
+    with pytest.raises(ValueError, match="target_labels has shape"):
+        DatlanAgent(make_agent(source).config, source, DANN_CONFIG, transfer=short).learn(world, 12, make_rng(6, "target"))
 
 
 def test_trajectory_fitness_agent_through_the_runner(classic_source):

@@ -6,7 +6,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from datlan.transfer.knn import KnnConfig, knn_filter, nearest_neighbours, nearest_neighbours_plain
+from datlan.transfer.knn import KnnConfig, keep_mask, knn_filter, nearest_neighbours, nearest_neighbours_plain
 
 
 def two_lines():
@@ -87,3 +87,14 @@ def test_bad_requests_are_named():
         KnnConfig(rule="plurality")
     with pytest.raises(ValueError, match="labels must have shape"):
         knn_filter(x, labels[:3])
+
+
+def test_keep_mask_is_the_filter_with_its_two_edge_rules():
+    x = np.array([[0.0], [0.1], [0.2], [0.3], [5.0], [5.1], [5.2]])
+    labels = np.array([0, 0, 1, 0, 1, 1, 1])
+    config = KnnConfig(k=3)
+    np.testing.assert_array_equal(keep_mask(x, labels, config), knn_filter(x, labels, config))
+    alternating = np.arange(7) % 2  # every sample's neighbours mostly disagree: none survives, all are kept
+    assert not knn_filter(x[:4], alternating[:4], config).any()
+    assert keep_mask(x[:4], alternating[:4], config).all()
+    assert keep_mask(x[:3], labels[:3], config).all()  # k samples: nobody has k neighbours
