@@ -427,10 +427,11 @@ def options_from_regions(
 # ----------------------------------------------------------------------------------------
 # compiled kernels
 #
-# Every kernel below computes each value with the same floating-point operations in the same
-# order as the per-step reference, so that fast and plain runs agree and a faster kernel leaves
-# the artifacts unchanged: work is saved by not repeating a computation (a feature equal to an
-# earlier one, a product shared by several options), never by reordering a sum.
+# Every value below is computed with the same floating-point operations in the same order
+# whatever the shortcut, so that a faster kernel leaves the artifacts unchanged: work is saved
+# by not repeating a computation (a feature equal to an earlier one, a product shared by several
+# options, an option's values at a state kept from the previous step) or by skipping an unused
+# one (option features of a state whose region starts no option), never by reordering a sum.
 
 
 @njit(cache=True)
@@ -504,12 +505,24 @@ def _option_features(params, lookup, state, x, region, basis, u, out):
 
 
 @njit(cache=True)
-def _observe(params, lookup, state, x, top, opt, phi, psi, u, k_index, k_sq, votes):
-    """Scale ``state`` into ``x``, write ``phi`` (F,) and ``psi`` (G,); return its region."""
+def _sourced_regions(options, n_regions):
+    """``(R,)`` bool: the regions that start some option (only their states need ``psi``)."""
+    out = np.zeros(max(n_regions, 1), dtype=np.bool_)
+    for o in range(options.source.shape[0]):
+        if 0 <= options.source[o] < out.shape[0]:
+            out[options.source[o]] = True
+    return out
+
+
+@njit(cache=True)
+def _observe(params, lookup, state, x, top, opt, sourced, phi, psi, u, k_index, k_sq, votes):
+    """Scale ``state`` into ``x``, write ``phi`` (F,) and, if its region starts an option
+    (``sourced``), ``psi`` (G,); return its region."""
     env_scale(params, state, x)
     _features(params, state, x, top, phi)
     region = _region(params, lookup, state, x, k_index, k_sq, votes)
-    _option_features(params, lookup, state, x, region, opt, u, psi)
+    if region >= 0 and sourced[region]:
+        _option_features(params, lookup, state, x, region, opt, u, psi)
     return region
 
 
@@ -573,14 +586,46 @@ def _row_dots(w, f, out):
 
 
 @njit(cache=True)
+def _scaled_dot_pair(scale, a, b):
+    """``(sum scale a a, sum scale a b)`` in one pass, each as :func:`_scaled_dot` sums it."""
+    aa = 0.0
+    ab = 0.0
+    for i in range(a.shape[0]):
+        sa = scale[i] * a[i]
+        aa += sa * a[i]
+        ab += sa * b[i]
+    return aa, ab
+
+
+@njit(cache=True)
+def _first_max(q):
+    best = 0
+    for a in range(1, q.shape[0]):
+        if q[a] > q[best]:
+            best = a
+    return best
+
+
+@njit(cache=True)
 def _option_values(weights_o, psi, out_q):
     """``Q_o(s, .)`` into ``out_q`` (A,); returns the first greedy action."""
     _row_dots(weights_o, psi, out_q)
-    best = 0
-    for a in range(1, weights_o.shape[0]):
-        if out_q[a] > out_q[best]:
-            best = a
-    return best
+    return _first_max(out_q)
+
+
+@njit(cache=True)
+def _cached_values(weights_o, psi, cache_q, cache_stamp, o, tick):
+    """``Q_o(s, .)`` (A,) at the state ``s`` of step ``tick``, computed at most once per step.
+
+    ``cache_q`` (2, O, A) holds each option's values at the state of step ``t`` in slot
+    ``t & 1``, valid when ``cache_stamp[t & 1, o] == t``; :func:`_update_options` fills the
+    next step's slot.
+    """
+    slot = tick & 1
+    if cache_stamp[slot, o] != tick:
+        _row_dots(weights_o, psi, cache_q[slot, o])
+        cache_stamp[slot, o] = tick
+    return cache_q[slot, o]
 
 
 @njit(cache=True)
@@ -631,26 +676,32 @@ def _greedy_choice(weights, phi, avail, n_avail, q_buf, rng):
 
 
 @njit(cache=True)
-def _greedy_action(weights_o, psi, q_buf, rng):
-    """An option's greedy primitive action; exact ties as in :func:`_greedy_choice`."""
-    n_actions = weights_o.shape[0]
-    _row_dots(weights_o, psi, q_buf)
+def _greedy_of(q, rng):
+    """The greedy action of option values ``q`` (A,); exact ties as in :func:`_greedy_choice`."""
+    n_actions = q.shape[0]
     best = -np.inf
     n_ties = 0
     for a in range(n_actions):
-        q = q_buf[a]
-        if q > best:
-            best = q
+        if q[a] > best:
+            best = q[a]
             n_ties = 1
-        elif q == best:
+        elif q[a] == best:
             n_ties += 1
     pick = rng.integers(0, n_ties) if n_ties > 1 else 0
     for a in range(n_actions):
-        if q_buf[a] == best:
+        if q[a] == best:
             if pick == 0:
                 return a
             pick -= 1
     return n_actions - 1
+
+
+@njit(cache=True)
+def _greedy_action(weights_o, psi, q_buf, rng):
+    """An option's greedy primitive action at ``psi``; ``q_buf`` (>= A,) receives its values."""
+    q = q_buf[: weights_o.shape[0]]
+    _row_dots(weights_o, psi, q)
+    return _greedy_of(q, rng)
 
 
 @njit(cache=True)
@@ -662,45 +713,67 @@ def _epsilon_greedy_choice(weights, phi, avail, n_avail, epsilon, q_buf, rng):
 
 
 @njit(cache=True)
-def _update_options(options, scale_opt, gamma, bonus, step_reward, region, action, reward, done, next_region, psi, psi2, q_buf):
-    """One off-policy Q-learning step of every option whose initiation set holds ``s``."""
+def _update_options(options, scale_opt, gamma, bonus, step_reward, region, action, reward, done, next_region, psi, psi2,
+                    cache_q, cache_stamp, tick):
+    """One off-policy Q-learning step of every option whose initiation set holds ``s``.
+
+    ``cache_q``, ``cache_stamp`` (:func:`_cached_values`) and ``tick``, the step of ``s``: an
+    option's ``Q_o(s, a)`` is read there when valid, and when ``s'`` stays in the region its
+    values at ``s'`` (computed for the bootstrap) are kept for step ``tick + 1``, the updated
+    action's row recomputed in the update's own pass. ``tick < 0``: no next step (replay).
+    """
     stays = not done and next_region == region
-    psi_sq = 0.0    # sum sigma psi psi and sum sigma psi psi', shared by the options of the region:
+    keep = stays and tick >= 0
+    slot, next_slot = tick & 1, (tick + 1) & 1
+    psi_sq = 0.0     # sum sigma psi psi and sum sigma psi psi', shared by the options of the region:
     psi_cross = 0.0  # computed at the first of them
     first = True
     for o in range(options.source.shape[0]):
         if options.source[o] != region:
             continue
         if first:
-            psi_sq = _scaled_dot(scale_opt, psi, psi)
             if stays:
-                psi_cross = _scaled_dot(scale_opt, psi, psi2)
+                psi_sq, psi_cross = _scaled_dot_pair(scale_opt, psi, psi2)
+            else:  # psi' is not needed (nor, outside any option's region, computed)
+                psi_sq = _scaled_dot(scale_opt, psi, psi)
             first = False
         w = options.weights[o]
+        q2 = cache_q[next_slot, o]  # (A,) the option's values at s'
         # the task's prize for ending the episode is not the option's: it pays a step
         pseudo = (step_reward if done else reward) + (bonus if next_region == options.target[o] else 0.0)
         bound = -psi_sq
         target = pseudo
         if stays:
-            best = _option_values(w, psi2, q_buf)
-            target += gamma * min(max(q_buf[best], options.value_low[o]), options.value_high[o])
+            _row_dots(w, psi2, q2)
+            best = _first_max(q2)
+            target += gamma * min(max(q2[best], options.value_low[o]), options.value_high[o])
             if best == action:
                 bound += gamma * psi_cross
-        delta = target - _dot(w[action], psi)
+        q_sa = cache_q[slot, o, action] if tick >= 0 and cache_stamp[slot, o] == tick else _dot(w[action], psi)
+        delta = target - q_sa
         if bound < 0.0:
             options.alpha[o] = min(options.alpha[o], -1.0 / bound)
         step = options.alpha[o] * delta
-        for i in range(psi.shape[0]):
-            w[action, i] += step * scale_opt[i] * psi[i]
+        if keep:
+            total = 0.0
+            for i in range(psi.shape[0]):
+                w[action, i] += step * scale_opt[i] * psi[i]
+                total += w[action, i] * psi2[i]
+            q2[action] = total
+            cache_stamp[next_slot, o] = tick + 1
+        else:
+            for i in range(psi.shape[0]):
+                w[action, i] += step * scale_opt[i] * psi[i]
 
 
 @njit(cache=True)
 def _intra_option_values(
     top_w, top_alpha, options, scale_top, gamma, episode, n_actions, running,
-    region, action, reward, done, next_region, phi, phi2, psi, avail2, n_avail2, q_buf,
+    region, action, reward, done, next_region, phi, phi2, psi, avail2, n_avail2, cache_q, cache_stamp, tick,
 ):
     """Intra-option value learning of the selectable options (other than the running one)
-    available in ``s`` whose greedy action there is ``action``.
+    available in ``s`` whose greedy action there is ``action`` (their values at ``s``:
+    :func:`_cached_values`).
 
     The products ``sum sigma phi phi``, ``sum sigma phi phi'`` and, on leaving the region, the
     best value in ``s'`` are the same for every such option (the updated rows are options of
@@ -713,8 +786,8 @@ def _intra_option_values(
     for o in range(options.source.shape[0]):
         if o == running or options.source[o] != region or options.selectable_from[o] > episode:
             continue
-        best = _option_values(options.weights[o], psi, q_buf)
-        if q_buf[action] < q_buf[best]:
+        q = _cached_values(options.weights[o], psi, cache_q, cache_stamp, o, tick)
+        if q[action] < q[_first_max(q)]:
             continue
         if first:
             phi_sq = _scaled_dot(scale_top, phi, phi)
@@ -789,6 +862,10 @@ def run_episodes(
     avail = np.empty(n_choices, dtype=np.int64)
     avail2 = np.empty(n_choices, dtype=np.int64)
     q_buf = np.empty(max(n_choices, 1))
+    cache_q = np.empty((2, n_options, n_actions))  # (2, O, A) option values at s and s'
+    cache_stamp = np.full((2, n_options), -1, dtype=np.int64)
+    tick = 0  # primitive steps so far: the cache's clock
+    sourced = _sourced_regions(options, lookup.n_regions)
     k = max(lookup.k, 1)
     k_index = np.empty(k, dtype=np.int64)
     k_sq = np.empty(k)
@@ -798,7 +875,8 @@ def run_episodes(
         activate_options(options, top_w, n_actions, episode)
         trace[:, :] = 0.0
         env_reset(params, rng, state)
-        region = _observe(params, lookup, state, x, top, opt, phi, psi, u, k_index, k_sq, votes)
+        tick += 1  # a new start state: nothing kept from the last episode applies
+        region = _observe(params, lookup, state, x, top, opt, sourced, phi, psi, u, k_index, k_sq, votes)
         n_avail = _available(options, region, episode, n_actions, avail)
         choice = _epsilon_greedy_choice(top_w, phi, avail, n_avail, epsilon, q_buf, rng)
         t = 0
@@ -816,20 +894,22 @@ def run_episodes(
                 if running < 0:
                     action = choice
                 else:
-                    action = _greedy_action(options.weights[running], psi, q_buf, rng)
+                    action = _greedy_of(_cached_values(options.weights[running], psi, cache_q, cache_stamp, running, tick), rng)
                 reward, done = env_step(params, state, action, rng, True, state2)
                 t += 1
                 duration += 1
                 total += reward
                 if running >= 0:
                     in_options += 1
-                region2 = _observe(params, lookup, state2, x2, top, opt, phi2, psi2, u, k_index, k_sq, votes)
+                region2 = _observe(params, lookup, state2, x2, top, opt, sourced, phi2, psi2, u, k_index, k_sq, votes)
                 n_avail2 = _available(options, region2, episode, n_actions, avail2)
                 _intra_option_values(
                     top_w, top_alpha, options, scale_top, gamma, episode, n_actions, running,
-                    region, action, reward, done, region2, phi, phi2, psi, avail2, n_avail2, q_buf,
+                    region, action, reward, done, region2, phi, phi2, psi, avail2, n_avail2, cache_q, cache_stamp, tick,
                 )
-                _update_options(options, scale_opt, option_gamma, bonus, params.step_reward, region, action, reward, done, region2, psi, psi2, q_buf)
+                _update_options(options, scale_opt, option_gamma, bonus, params.step_reward, region, action, reward, done,
+                                region2, psi, psi2, cache_q, cache_stamp, tick)
+                tick += 1
                 ret += discount * reward
                 discount *= gamma
                 left = region2 != region
@@ -897,7 +977,8 @@ def greedy_rollout(
     out_states[0] = start
     t = 0
     done = False
-    region = _observe(params, lookup, out_states[0], x, top, opt, phi, psi, u, k_index, k_sq, votes)
+    sourced = _sourced_regions(options, lookup.n_regions)
+    region = _observe(params, lookup, out_states[0], x, top, opt, sourced, phi, psi, u, k_index, k_sq, votes)
     while t < max_steps and not done:
         n_avail = _available(options, region, episode, n_actions, avail)
         choice = _greedy_choice(top_w, phi, avail, n_avail, q_buf, rng)
@@ -912,7 +993,7 @@ def greedy_rollout(
             out_choices[t] = choice
             t += 1
             duration += 1
-            region = _observe(params, lookup, out_states[t], x, top, opt, phi, psi, u, k_index, k_sq, votes)
+            region = _observe(params, lookup, out_states[t], x, top, opt, sourced, phi, psi, u, k_index, k_sq, votes)
             if done or t >= max_steps or running < 0 or region != start_region or duration >= max_option_steps:
                 break
             if interrupt:
@@ -923,10 +1004,11 @@ def greedy_rollout(
 
 
 @njit(cache=True)
-def _observe_options(params, lookup, state, x, opt, psi, u, k_index, k_sq, votes):
+def _observe_options(params, lookup, state, x, opt, sourced, psi, u, k_index, k_sq, votes):
     env_scale(params, state, x)
     region = _region(params, lookup, state, x, k_index, k_sq, votes)
-    _option_features(params, lookup, state, x, region, opt, u, psi)
+    if region >= 0 and sourced[region]:
+        _option_features(params, lookup, state, x, region, opt, u, psi)
     return region
 
 
@@ -945,18 +1027,21 @@ def replay_options(params, lookup, options, opt, gamma, bonus, states, actions, 
     k_index = np.empty(k, dtype=np.int64)
     k_sq = np.empty(k)
     votes = np.empty(max(lookup.n_regions, 1), dtype=np.int64)
-    q_buf = np.empty(params.n_actions)
+    n_options = options.source.shape[0]
+    scratch_q = np.empty((2, n_options, params.n_actions))  # no cache across transitions (tick -1)
+    scratch_stamp = np.full((2, n_options), -1, dtype=np.int64)
+    sourced = _sourced_regions(options, lookup.n_regions)
     regions = np.empty(n, dtype=np.int64)
     regions2 = np.empty(n, dtype=np.int64)
     psis = np.empty((n, n_opt))  # (T, G)
     psis2 = np.empty((n, n_opt))  # (T, G)
     for t in range(n):
-        regions[t] = _observe_options(params, lookup, states[t], x, opt, psis[t], u, k_index, k_sq, votes)
-        regions2[t] = _observe_options(params, lookup, next_states[t], x, opt, psis2[t], u, k_index, k_sq, votes)
+        regions[t] = _observe_options(params, lookup, states[t], x, opt, sourced, psis[t], u, k_index, k_sq, votes)
+        regions2[t] = _observe_options(params, lookup, next_states[t], x, opt, sourced, psis2[t], u, k_index, k_sq, votes)
     for _ in range(passes):
         for t in range(n):
             _update_options(options, opt.scale, gamma, bonus, params.step_reward, regions[t], actions[t], rewards[t],
-                            dones[t], regions2[t], psis[t], psis2[t], q_buf)
+                            dones[t], regions2[t], psis[t], psis2[t], scratch_q, scratch_stamp, -1)
 
 
 # ----------------------------------------------------------------------------------------

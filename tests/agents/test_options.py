@@ -267,3 +267,19 @@ def test_row_dots_are_bit_identical_to_one_dot_per_row(n_rows):
     _row_dots(w, f, out)
     assert out.tobytes() == np.array([_dot(row, f) for row in w]).tobytes()
 
+
+
+def test_a_run_in_two_calls_learns_what_one_call_learns():
+    """The kernel keeps each option's values from one step to the next (and skips features no
+    option reads); none of that may carry over between episodes or calls."""
+    world, tr, graph, regions, engine = _setup("game1", seed=3)
+    options, top = _fresh(engine, regions)
+    engine.replay(options, tr, passes=1)
+    (one_o, one_t), (two_o, two_t) = _copy(options, top), _copy(options, top)
+    rng_one, rng_two = np.random.default_rng(4), np.random.default_rng(4)
+    whole = engine.run(one_t, one_o, rng_one, first_episode=0, n_episodes=8)
+    parts = [engine.run(two_t, two_o, rng_two, first_episode=e, n_episodes=4) for e in (0, 4)]
+    for a, b in zip(whole, zip(*parts)):
+        assert a.tobytes() == np.concatenate(b).tobytes()
+    assert whole[2].sum() > 0  # options ran
+    assert one_o.weights.tobytes() == two_o.weights.tobytes() and one_t.weights.tobytes() == two_t.weights.tobytes()
