@@ -1,11 +1,15 @@
-"""DATL_AN-MF target learning: S1 (env1 -> env2) and S5 (game1 -> game2), beside GSL and SARSA.
+"""DATL_AN-MF target learning: S1 (env1 -> env2), S5 (game1 -> game2), S7 (game5 -> game6).
 
 Per seed the source GSL agent learns the source world (not timed: it is shared by the
-scenarios), then DATL_AN-MF learns the target through the runner's ``learn``: exploration,
-samples, DANN, KNN filter, mapping, Algorithm 1, gestation and the option engine. The timed
-rate is target agent-steps per second of that whole call (the DANN fit included); the plain
-rate is :func:`datlan.agents.options.run_episodes_plain`, the per-step numpy reference of the
-same engine, on copies of the first seed's transferred options and top level.
+scenarios); then, as the pipeline does, the target samples are built and the DANN, the KNN
+filter and the mapping are made once (train_dann and filter_knn; timed apart, in the note), and
+DATL_AN-MF learns the target through the runner's ``learn`` given them
+(:class:`datlan.agents.datlan.TransferInputs`): exploration, samples, fitness, Algorithm 1,
+gestation and the option engine. The timed rate is target agent-steps per second of that call,
+what learn_target runs per agent; an agent without the inputs adds the DANN's time. S7 is the
+heavy one: 6 state dims, so each option has ``4^6 = 4,096`` features. The plain rate is
+:func:`datlan.agents.options.run_episodes_plain`, the per-step numpy reference of the same
+engine, on copies of the first seed's transferred options and top level.
 
 Each line's note gives what the same runs learned, beside GSL and SARSA on the same target and
 seeds: mean interactions up to convergence (SPEC 8), as shares of SARSA's (the paper's SPEC 9
@@ -18,17 +22,19 @@ import numpy as np
 
 from bench.harness import BenchResult, timed, world
 from datlan.agents import SarsaLambda
-from datlan.agents.datlan import DatlanAgent, DatlanConfig, SourceKnowledge
+from datlan.agents.datlan import DatlanAgent, DatlanConfig, SourceKnowledge, target_samples, transfer_inputs
 from datlan.agents.gsl import GSL
 from datlan.agents.options import OptionSet, TopLevel, run_episodes_plain
 from datlan.metrics.learning import interactions_to_convergence
 from datlan.rng import make_rng
+from datlan.transfer.dann import DANN, DannConfig
 
 N_SEEDS = 30  # SPEC 4: 30 independent seeds
 N_EPISODES = 1000  # SPEC 4: 1000 learning episodes
 # SPEC 8 convergence (conf/metrics/default.yaml)
 WINDOW, TOLERANCE, N_FINAL = 20, 0.05, 100
-SCENARIOS = (("S1", "env1", "env2", 5), ("S5", "game1", "game2", 50))  # plain episodes last
+# (scenario, source, target, episodes of the plain reference); plain episodes last
+SCENARIOS = (("S1", "env1", "env2", 5), ("S5", "game1", "game2", 50), ("S7", "game5", "game6", 20))
 
 
 def _spent(curve) -> float:
@@ -38,6 +44,13 @@ def _spent(curve) -> float:
 
 def _copy(options: OptionSet, top: TopLevel) -> tuple[OptionSet, TopLevel]:
     return OptionSet(*(np.array(a) for a in options)), TopLevel(np.array(top.weights), np.array(top.alpha))
+
+
+def _inputs(env, knowledge: SourceKnowledge, seed: int):
+    """export_samples, train_dann and filter_knn for one seed: the agent's samples, a DANN, the filter."""
+    _, samples, dann_seed = target_samples(env, DatlanConfig(), make_rng(seed, "datlan_mf", env.name))
+    dann = DANN(DannConfig()).fit(knowledge.samples.x, knowledge.labels, samples.x, seed=dann_seed)
+    return transfer_inputs(dann, dann_seed, knowledge, samples)
 
 
 def run(quick: bool = False) -> list[BenchResult]:
@@ -50,12 +63,14 @@ def run(quick: bool = False) -> list[BenchResult]:
             gsl = GSL()
             gsl.learn(source_env, n_episodes, make_rng(seed, "gsl", source_env.name))
             knowledge.append(SourceKnowledge.from_gsl(gsl, source_env, make_rng(seed, "samples", source_env.name)))
-        DatlanAgent(DatlanConfig(), knowledge[0]).learn(target_env, 12, make_rng(0, "warm-up"))  # compile outside timing
+        inputs, dann_seconds = timed(lambda: [_inputs(target_env, knowledge[s], s) for s in range(n_seeds)])
+        warm = DatlanAgent(DatlanConfig(), knowledge[0], transfer=inputs[0])  # compile outside timing
+        warm.learn(target_env, 12, make_rng(0, "datlan_mf", target_env.name))
 
         def learn_all():
             runs = []
             for seed in range(n_seeds):
-                agent = DatlanAgent(DatlanConfig(), knowledge[seed])
+                agent = DatlanAgent(DatlanConfig(), knowledge[seed], transfer=inputs[seed])
                 runs.append((agent, agent.learn(target_env, n_episodes, make_rng(seed, agent.name, target_env.name))))
             return runs
 
@@ -71,7 +86,8 @@ def run(quick: bool = False) -> list[BenchResult]:
             shares[name] = np.nanmean([_spent(make().learn(target_env, n_episodes, make_rng(s, name, target_env.name)))
                                        for s in range(n_seeds)])
         datlan = np.nanmean([_spent(curve) for _, curve in runs])
-        note = (f"interactions to convergence: DATL_AN-MF {datlan:,.0f} ({datlan / shares['sarsa']:.0%} of SARSA), "
+        note = (f"DANN + filter once per seed {dann_seconds / n_seeds:.2f} s; "
+                f"interactions to convergence: DATL_AN-MF {datlan:,.0f} ({datlan / shares['sarsa']:.0%} of SARSA), "
                 f"GSL {shares['gsl']:,.0f} ({shares['gsl'] / shares['sarsa']:.0%}), SARSA {shares['sarsa']:,.0f}")
         results.append(BenchResult(f"datlan_mf {scenario} {source_name}->{target_name} ({n_seeds}x{n_episodes})",
                                    steps, seconds, int(np.sum(plain_steps)), ref_seconds, note=note))

@@ -49,7 +49,7 @@ from datlan.agents.options import (
     region_boxes,
     value_bounds,
 )
-from datlan.agents.runner import Evaluation, LearningCurve, Trajectory, explore
+from datlan.agents.runner import Evaluation, LearningCurve, Trajectory, Transitions, explore
 from datlan.envs.world import World
 from datlan.features.fourier import FourierBasis
 from datlan.skills.nearest import nearest_vote_many
@@ -61,8 +61,8 @@ from datlan.transfer.knn import KnnConfig, keep_mask
 from datlan.transfer.mapping import InterTaskMapping, inter_task_mapping
 from datlan.transfer.samples import SampleConfig, Samples, monte_carlo_q, query_samples, unique_states
 
-__all__ = ["DatlanConfig", "SourceKnowledge", "TransferInputs", "transfer_inputs", "TransferResult", "DatlanAgent",
-           "target_region_lookup"]
+__all__ = ["DatlanConfig", "SourceKnowledge", "TransferInputs", "target_samples", "transfer_inputs", "TransferResult",
+           "DatlanAgent", "target_region_lookup"]
 
 
 @dataclass(frozen=True)
@@ -257,6 +257,22 @@ class TransferInputs:
             raise ValueError("transfer inputs keep no target sample; the KNN filter keeps all rather than none")
 
 
+def target_samples(env: World, config: DatlanConfig, rng: np.random.Generator) -> tuple[Transitions, Samples, int]:
+    """Steps 1-2 of the agent, and the seed of its DANN: what ``rng`` draws first.
+
+    Returns the ``config.n_random_episodes`` random episodes, the target samples of their
+    distinct states (``N_T``, every action tried from each), and the next draw of ``rng``, the
+    DANN's seed. Given the same generator, the pipeline (export_samples) gets the agent's very
+    samples and seed.
+    """
+    tr = explore(env, config.n_random_episodes, rng)
+    states = unique_states(tr.state)  # (N_T, d)
+    q = (monte_carlo_q(tr.episode, tr.state, tr.action, tr.reward, states, env.n_actions, config.samples.gamma)
+         if config.samples.include_q else None)
+    samples = query_samples(env, states, rng, config.samples, q)
+    return tr, samples, int(rng.integers(2**31))
+
+
 def transfer_inputs(dann: DANN, dann_seed: int, source: SourceKnowledge, target: Samples,
                     knn: KnnConfig = KnnConfig()) -> TransferInputs:
     """Steps 3-4 with a fitted DANN: skill ids of the target samples, KNN filter, mapping M.
@@ -382,14 +398,9 @@ class DatlanAgent:
     def _build(self, env: World, rng: np.random.Generator) -> LearningCurve:
         cfg, src = self.config, self.source
         self.env_name_ = env.name
-        tr = self.transitions_ = explore(env, cfg.n_random_episodes, rng)
-        states = unique_states(tr.state)  # (N_T, d)
-        q = (monte_carlo_q(tr.episode, tr.state, tr.action, tr.reward, states, env.n_actions, cfg.samples.gamma)
-             if cfg.samples.include_q else None)
-        target = query_samples(env, states, rng, cfg.samples, q)
+        tr, target, dann_seed = target_samples(env, cfg, rng)  # the seed is drawn on both paths below
+        self.transitions_ = tr
         queries = len(target) * env.n_actions
-
-        dann_seed = int(rng.integers(2**31))  # drawn on both paths, so that learning draws the same numbers
         if self.transfer is None:
             self.dann_ = DANN(self.dann).fit(src.samples.x, src.labels, target.x, seed=dann_seed)
             inputs = transfer_inputs(self.dann_, dann_seed, src, target, self.knn)
@@ -399,7 +410,7 @@ class DatlanAgent:
             inputs.check(dann_seed, len(target), env.n_actions)
         labels, kept, mapping = inputs.target_labels, inputs.kept, inputs.mapping
 
-        self.lookup_ = target_region_lookup(env, states[kept], labels[kept], src.n_regions, cfg.n_nearest)
+        self.lookup_ = target_region_lookup(env, target.states[kept], labels[kept], src.n_regions, cfg.n_nearest)
         self.top_basis_ = FourierBasis(env.n_features_in, cfg.order, cfg.basis, cfg.max_full_features)
         self.option_basis_ = FourierBasis(env.n_features_in, cfg.option_order, cfg.basis, cfg.max_full_features)
         self.engine_ = Engine(env, self.top_basis_, self.option_basis_, self.lookup_, cfg.engine)

@@ -14,6 +14,7 @@ from datlan.agents.datlan import (  # noqa: E402
     DatlanConfig,
     SourceKnowledge,
     TransferInputs,
+    target_samples,
     transfer_inputs,
 )
 from datlan.agents.gsl import GSL  # noqa: E402
@@ -116,6 +117,8 @@ def _pipeline_inputs(world, source, seed_name, config: DatlanConfig) -> Transfer
     target = query_samples(world, unique_states(explore(world, config.n_random_episodes, rng).state), rng,
                            config.samples)
     dann_seed = int(rng.integers(2**31))
+    _, samples, seed = target_samples(world, config, make_rng(*seed_name))  # the library's own helper agrees
+    assert samples.x.tobytes() == target.x.tobytes() and seed == dann_seed
     dann = DANN(DANN_CONFIG).fit(source.samples.x, source.labels, target.x, seed=dann_seed)
     dann = DANN.from_state(dann.state_dict(), dann.config_dict())  # as train_dann saves it
     return transfer_inputs(dann, dann_seed, source, target)
