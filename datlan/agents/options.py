@@ -586,6 +586,33 @@ def _row_dots(w, f, out):
 
 
 @njit(cache=True)
+def _chosen_row_dots(w, rows, n_rows, f, out):
+    """``out[i] = w[rows[i]] . f`` for ``i < n_rows``, four rows per pass as :func:`_row_dots`."""
+    n = f.shape[0]
+    i = 0
+    while i + 4 <= n_rows:
+        w0, w1, w2, w3 = w[rows[i]], w[rows[i + 1]], w[rows[i + 2]], w[rows[i + 3]]
+        s0 = s1 = s2 = s3 = 0.0
+        for j in range(n):
+            s0 += w0[j] * f[j]
+            s1 += w1[j] * f[j]
+            s2 += w2[j] * f[j]
+            s3 += w3[j] * f[j]
+        out[i], out[i + 1], out[i + 2], out[i + 3] = s0, s1, s2, s3
+        i += 4
+    while i + 2 <= n_rows:
+        w0, w1 = w[rows[i]], w[rows[i + 1]]
+        s0 = s1 = 0.0
+        for j in range(n):
+            s0 += w0[j] * f[j]
+            s1 += w1[j] * f[j]
+        out[i], out[i + 1] = s0, s1
+        i += 2
+    if i < n_rows:
+        out[i] = _dot(w[rows[i]], f)
+
+
+@njit(cache=True)
 def _scaled_dot_pair(scale, a, b):
     """``(sum scale a a, sum scale a b)`` in one pass, each as :func:`_scaled_dot` sums it."""
     aa = 0.0
@@ -643,12 +670,13 @@ def _available(options, region, episode, n_actions, out):
 
 
 @njit(cache=True)
-def _best_value(weights, phi, avail, n_avail):
+def _best_value(weights, phi, avail, n_avail, q_buf):
+    """The largest ``Q(s, c)`` among ``avail[:n_avail]``; ``q_buf`` receives the values."""
+    _chosen_row_dots(weights, avail, n_avail, phi, q_buf)
     best = -np.inf
     for i in range(n_avail):
-        q = _dot(weights[avail[i]], phi)
-        if q > best:
-            best = q
+        if q_buf[i] > best:
+            best = q_buf[i]
     return best
 
 
@@ -656,11 +684,11 @@ def _best_value(weights, phi, avail, n_avail):
 def _greedy_choice(weights, phi, avail, n_avail, q_buf, rng):
     """Greedy among ``avail[:n_avail]``; exact ties by one ``rng.integers(0, n_ties)`` draw
     (the rule of :func:`datlan.agents.sarsa.greedy_action`)."""
+    _chosen_row_dots(weights, avail, n_avail, phi, q_buf)
     best = -np.inf
     n_ties = 0
     for i in range(n_avail):
-        q = _dot(weights[avail[i]], phi)
-        q_buf[i] = q
+        q = q_buf[i]
         if q > best:
             best = q
             n_ties = 1
@@ -769,7 +797,7 @@ def _update_options(options, scale_opt, gamma, bonus, step_reward, region, actio
 @njit(cache=True)
 def _intra_option_values(
     top_w, top_alpha, options, scale_top, gamma, episode, n_actions, running,
-    region, action, reward, done, next_region, phi, phi2, psi, avail2, n_avail2, cache_q, cache_stamp, tick,
+    region, action, reward, done, next_region, phi, phi2, psi, avail2, n_avail2, cache_q, cache_stamp, tick, q_buf,
 ):
     """Intra-option value learning of the selectable options (other than the running one)
     available in ``s`` whose greedy action there is ``action`` (their values at ``s``:
@@ -795,7 +823,7 @@ def _intra_option_values(
                 if next_region == region:
                     phi_cross = _scaled_dot(scale_top, phi, phi2)
                 else:
-                    best_next = _best_value(top_w, phi2, avail2, n_avail2)
+                    best_next = _best_value(top_w, phi2, avail2, n_avail2, q_buf)
             first = False
         row = n_actions + o
         bound = -phi_sq
@@ -859,6 +887,7 @@ def run_episodes(
     psi = np.empty(n_opt)
     psi2 = np.empty(n_opt)
     trace = np.zeros((n_choices, n_top))  # (C, F)
+    traced = np.zeros(n_choices, dtype=np.bool_)  # rows of trace touched this episode; the others are 0
     avail = np.empty(n_choices, dtype=np.int64)
     avail2 = np.empty(n_choices, dtype=np.int64)
     q_buf = np.empty(max(n_choices, 1))
@@ -873,7 +902,10 @@ def run_episodes(
     for i in range(n_episodes):
         episode = first_episode + i
         activate_options(options, top_w, n_actions, episode)
-        trace[:, :] = 0.0
+        for c in range(n_choices):
+            if traced[c]:
+                trace[c, :] = 0.0
+                traced[c] = False
         env_reset(params, rng, state)
         tick += 1  # a new start state: nothing kept from the last episode applies
         region = _observe(params, lookup, state, x, top, opt, sourced, phi, psi, u, k_index, k_sq, votes)
@@ -906,6 +938,7 @@ def run_episodes(
                 _intra_option_values(
                     top_w, top_alpha, options, scale_top, gamma, episode, n_actions, running,
                     region, action, reward, done, region2, phi, phi2, psi, avail2, n_avail2, cache_q, cache_stamp, tick,
+                    q_buf,
                 )
                 _update_options(options, scale_opt, option_gamma, bonus, params.step_reward, region, action, reward, done,
                                 region2, psi, psi2, cache_q, cache_stamp, tick)
@@ -922,7 +955,7 @@ def run_episodes(
                 region = region2
                 if done or t >= params.max_steps or running < 0 or left or duration >= max_option_steps:
                     break
-                if interrupt and _dot(top_w[first], phi) < _best_value(top_w, phi, avail, n_avail):
+                if interrupt and _dot(top_w[first], phi) < _best_value(top_w, phi, avail, n_avail, q_buf):
                     break
             # SMDP SARSA(lambda); at the cap the update still bootstraps (a truncation)
             next_q = 0.0
@@ -931,6 +964,7 @@ def run_episodes(
                 next_q = _dot(top_w[choice], phi)
             for j in range(n_top):
                 trace[first, j] += phi0[j]
+            traced[first] = True
             delta = ret + discount * next_q - _dot(top_w[first], phi0)
             bound = -_scaled_dot(scale_top, trace[first], phi0)
             if not done:
@@ -940,6 +974,8 @@ def run_episodes(
             step = top_alpha[0] * delta
             decay = discount * lam
             for c in range(n_choices):
+                if not traced[c]:
+                    continue
                 for j in range(n_top):
                     if trace[c, j] != 0.0:
                         top_w[c, j] += step * scale_top[j] * trace[c, j]
@@ -998,7 +1034,7 @@ def greedy_rollout(
                 break
             if interrupt:
                 n_avail = _available(options, region, episode, n_actions, avail)
-                if _dot(top_w[choice], phi) < _best_value(top_w, phi, avail, n_avail):
+                if _dot(top_w[choice], phi) < _best_value(top_w, phi, avail, n_avail, q_buf):
                     break
     return t, done
 
