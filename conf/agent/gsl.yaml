@@ -16,7 +16,7 @@ regions:
   n_nearest: 5            # ours: k of the nearest-node vote that gives unseen states their skill id
 engine:
   gamma: 0.99             # SPEC 4 (the paper gives no gamma)
-  lam: 0.9                # paper section 5: lambda = 0.9
+  lam: 0.9                # paper section 5: lambda = 0.9 (kept after a 30-seed study of 0.5: docs/diagnosis_fourroom.md)
   epsilon: 0.05           # SPEC 4: epsilon after exploration
   alpha: 1.0              # SPEC 4: the Dabney & Barto (2012) adaptive step starts at 1 and only shrinks
   option_alpha: 1.0       # SPEC 4: the options' Dabney & Barto step starts at 1 too (their values are clipped: value_bounds)

@@ -1,7 +1,7 @@
 # SCL: autonomous skill chaining (Konidaris & Barto 2009), the baseline of Table 2 (SPEC 6; docs/scl.md).
 name: scl
 alpha: 1.0              # SPEC 4: the Dabney & Barto (2012) adaptive step starts at 1 and only shrinks
-lam: 0.9                # paper section 5: lambda = 0.9
+lam: 0.9                # paper section 5: lambda = 0.9 (kept after a 30-seed study of 0.5: docs/diagnosis_fourroom.md)
 gamma: 0.99             # SPEC 4 (the paper gives no gamma)
 epsilon: 0.05           # SPEC 4: epsilon of the top level
 agent_order: 5          # paper section 5: learner Fourier order 5
