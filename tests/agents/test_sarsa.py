@@ -2,9 +2,11 @@
 
 from __future__ import annotations
 
+from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -23,7 +25,14 @@ from datlan.rng import make_rng
 
 from agent_worlds import world
 
+CONF = Path(__file__).resolve().parents[2] / "conf"
 
+
+def test_defaults_equal_conf():
+    values = yaml.safe_load((CONF / "agent" / "sarsa.yaml").read_text())
+    assert values.pop("name") == "sarsa"
+    assert SarsaConfig(**values) == SarsaConfig()
+    assert SarsaConfig(**{**values, "lam": 0.5}) != SarsaConfig()  # a changed default would be caught
 
 
 def step(w, e, alpha, phi, a, r, phi_next, a_next, terminal, gamma=0.5, lam=0.5, scale=None):
