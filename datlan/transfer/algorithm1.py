@@ -64,12 +64,13 @@ def regress_option_weights(psi, targets, ridge: float) -> np.ndarray:
     With ``Psi (M, G)`` and ``Y (M, A)`` the minimiser is ``(Psi^T Psi + ridge I_G)^-1 Psi^T Y
     = Psi^T (Psi Psi^T + ridge I_M)^-1 Y`` (push-through identity). The first form solves a
     ``(G, G)`` system, the second an ``(M, M)`` one; we solve the smaller, in
-    ``O(M G min(M, G) + min(M, G)^3)``: for Combat game6 (``G = 4096``, ``M`` about 100) 0.1 s
-    instead of 5 s per option. When ``M < G`` the ``(M, M)`` matrix is never worse conditioned:
-    its condition number is ``(s_1^2 + ridge) / (s_M^2 + ridge)`` against ``(s_1^2 + ridge) /
-    ridge`` for the ``(G, G)`` one, which has ``G - M`` eigenvalues equal to ``ridge``
-    (``s_1 >= ... >= s_M`` the singular values of ``Psi``). The two forms round differently:
-    on game6 they agree to about ``1e-9`` relative, as each does with an SVD solution.
+    ``O(M G min(M, G) + min(M, G)^3)``: for Combat game6 (``G = 4096``, ``M`` up to about
+    100) 0.03-0.2 s instead of about 4 s of CPU per option. When ``M < G`` the ``(M, M)``
+    matrix is never worse conditioned: its condition number is ``(s_1^2 + ridge) / (s_M^2 +
+    ridge)`` against ``(s_1^2 + ridge) / ridge`` for the ``(G, G)`` one, which has ``G - M``
+    eigenvalues equal to ``ridge`` (``s_1 >= ... >= s_M`` the singular values of ``Psi``).
+    The two forms round differently: on game6 they agree to about ``1e-9`` relative, as each
+    does with an SVD solution.
 
     Parameters
     ----------
