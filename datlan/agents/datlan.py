@@ -398,7 +398,7 @@ class DatlanAgent:
     def _build(self, env: World, rng: np.random.Generator) -> LearningCurve:
         cfg, src = self.config, self.source
         self.env_name_ = env.name
-        tr, target, dann_seed = target_samples(env, cfg, rng)  # the seed is drawn on both paths below
+        tr, target, dann_seed = target_samples(env, cfg, rng)  # on both paths: learning then draws the same numbers
         self.transitions_ = tr
         queries = len(target) * env.n_actions
         if self.transfer is None:
