@@ -33,11 +33,14 @@ Building costs O(T log T) for the discrete graph and O(T N + N^2) for the contin
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import networkx as nx
 import numpy as np
 
 from datlan.skills.nearest import k_nearest
+
+if TYPE_CHECKING:
+    import networkx as nx
 
 __all__ = ["ConnectivityConfig", "ConnectivityGraph", "connectivity_graph"]
 
@@ -111,6 +114,8 @@ def _check_transitions(states: np.ndarray, next_states: np.ndarray) -> tuple[np.
 
 def _graph_from_counts(n_nodes: int, u: np.ndarray, v: np.ndarray, w: np.ndarray) -> nx.Graph:
     """An undirected graph whose edge weights are the sums of ``w`` over (u, v) pairs, self-loops dropped."""
+    import networkx as nx  # here, not at the top: stages that only read skill ids skip its import time
+
     keep = u != v
     lo = np.minimum(u[keep], v[keep])
     hi = np.maximum(u[keep], v[keep])

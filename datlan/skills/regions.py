@@ -33,7 +33,6 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import networkx as nx
 import numpy as np
 
 from datlan.skills.connectivity import ConnectivityGraph
@@ -203,6 +202,8 @@ def accessible_regions(
     -------
     AccessibleRegions
     """
+    import networkx as nx  # here, not at the top: stages that only read skill ids skip its import time
+
     if graph.n_nodes == 0:
         raise ValueError("the connectivity graph has no nodes")
     communities = nx.community.louvain_communities(
