@@ -28,11 +28,10 @@ import sys
 import tempfile
 from collections.abc import Callable, Collection, Iterable, Iterator, Sequence
 from pathlib import Path
-from typing import Any, Literal, TypeVar
+from typing import TYPE_CHECKING, Any, Literal, TypeVar
 
 import hydra
 import numpy as np
-import pandas as pd
 from hydra import compose as hydra_compose
 from hydra import initialize_config_dir
 from hydra.core.global_hydra import GlobalHydra
@@ -41,12 +40,18 @@ from hydra.core.override_parser.overrides_parser import OverridesParser
 from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
-from datlan.agents.runner import LearningRecord, learning_table
 from datlan.config import ConfigError, ExperimentConfig, check_override_keys, validate_experiment
-from datlan.io import write_table
 from datlan.io.errors import ArtifactError, CorruptArtifactError, MissingArtifactError
-from datlan.io.mcap import McapWriter
 from datlan.rng import make_rng
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+    from datlan.agents.runner import LearningRecord
+
+# Libraries only some stages need (the agents' runner, pandas, parquet, MCAP) are imported in
+# the functions that use them: every stage imports this module, and each stage start pays the
+# import time of everything imported here (docs/developing.md, "Suite time").
 
 __all__ = [
     "CONF_DIR",
@@ -286,6 +291,8 @@ def learn_record(agent: Any, env: Any, seed: int, n_episodes: int) -> LearningRe
     ``make_rng(seed, EXPLORER, env.name)`` (see :data:`EXPLORER`); evaluation keeps the
     runner's ``make_rng(seed, agent.name, env.name, "eval")``.
     """
+    from datlan.agents.runner import LearningRecord
+
     curve = agent.learn(env, n_episodes, make_rng(seed, EXPLORER, env.name))
     evaluation = agent.evaluate(env, make_rng(seed, agent.name, env.name, "eval"))
     return LearningRecord(agent.name, env.name, int(seed), curve, evaluation)
@@ -327,6 +334,9 @@ def write_records(out: Path, records: Sequence[LearningRecord], scenario: str | 
     replay_seeds : collection of int
         Seeds whose evaluation trajectories go to the MCAP replay log.
     """
+    from datlan.agents.runner import learning_table
+    from datlan.io import McapWriter, write_table
+
     write_table(out / CURVES, learning_table(records, scenario), "learning_curves", metadata=metadata)
     write_table(out / EVALUATION, evaluation_table(records, scenario), "evaluation_episodes", metadata=metadata)
     with McapWriter(out / EVALUATION_LOG, metadata=metadata) as log:
@@ -395,6 +405,36 @@ def stage_main(name: str, run: Callable[[Stage], None], needs: Needs, reads: Seq
             sys.exit(f"Error: {err}")
         if not any(a.startswith("hydra.job.name=") for a in args):
             sys.argv.append(f"hydra.job.name={name}")
-        task()
+        with _without_mode_probe(args):
+            task()
 
     return main
+
+
+def _sets_hydra_mode(args: Sequence[str]) -> bool:
+    """Whether a command line sets ``hydra.mode`` (``hydra.mode=MULTIRUN``, ``+hydra.mode=...``)."""
+    return any(a.split("=", 1)[0].lstrip("+~") == "hydra.mode" for a in args if "=" in a)
+
+
+@contextlib.contextmanager
+def _without_mode_probe(args: Sequence[str]) -> Iterator[None]:
+    """Skip Hydra's mode probe, a whole extra composition of ``conf/`` (~0.5 s per stage start).
+
+    Before running the app, Hydra 1.3 composes the config once only to read ``hydra.mode``
+    (``Hydra.get_mode``), then composes it again for the run. ``conf/`` never sets
+    ``hydra.mode`` (``tests/pipeline/test_startup.py`` checks), so the probe can only find it on
+    the command line; without it there, the probe's answer is ``None``, and Hydra picks the mode
+    from ``-m``/``--multirun`` as it would anyway. With ``hydra.mode=...`` on the command line,
+    or a Hydra without this method, nothing is changed.
+    """
+    from hydra._internal.hydra import Hydra
+
+    probe = getattr(Hydra, "get_mode", None)
+    if probe is None or _sets_hydra_mode(args):
+        yield
+        return
+    Hydra.get_mode = lambda self, config_name, overrides: None
+    try:
+        yield
+    finally:
+        Hydra.get_mode = probe
