@@ -252,6 +252,7 @@ stages:
         - ${paths.skills}/${item.source}
         - ${paths.source}/${item.source}
         - ${paths.samples}/${key}
+        - ${paths.dann}/${key}
         - ${paths.knn}/${key}
       outs:
         - ${paths.target}/${key}

@@ -20,11 +20,11 @@ from __future__ import annotations
 import numpy as np
 
 from datlan.agents.datlan import SourceKnowledge
-from datlan.agents.runner import explore
+from datlan.agents.datlan import target_samples as datlan_target_samples
 from datlan.envs import make_env
 from datlan.io import load_model, read_frame, write_table
 from datlan.rng import make_rng
-from datlan.transfer.samples import Samples, monte_carlo_q, query_samples, unique_states
+from datlan.transfer.samples import Samples
 from stages._common import EXPLORER, SAMPLES, TRANSITIONS, Stage, seed_file, stage_main
 
 __all__ = ["run", "main", "read_knowledge", "target_samples", "sample_rows"]
@@ -39,17 +39,15 @@ def read_knowledge(stage: Stage, seed: int) -> SourceKnowledge:
 
 
 def target_samples(stage: Stage, env, seed: int, explored) -> tuple[Samples, int]:
-    """The target samples of a DATL_AN agent's first episodes, and the seed of its DANN."""
-    cfg = stage.cfg.agents.datlan_mf
-    rng = make_rng(seed, EXPLORER, env.name)
-    tr = explore(env, cfg.n_random_episodes, rng)
+    """The target samples of a DATL_AN agent's first episodes, and the seed of its DANN.
+
+    :func:`datlan.agents.datlan.target_samples` with the agent's own generator; the random
+    episodes must be explore's (``explored``, this seed's rows of its transitions).
+    """
+    tr, samples, dann_seed = datlan_target_samples(env, stage.cfg.agents.datlan_mf, make_rng(seed, EXPLORER, env.name))
     if not np.array_equal(tr.state, np.stack(explored["state"])):
         raise RuntimeError(f"{env.name} seed {seed}: the random episodes differ from explore@{env.name}'s")
-    states = unique_states(tr.state)  # (N_T, d)
-    q = (monte_carlo_q(tr.episode, tr.state, tr.action, tr.reward, states, env.n_actions, cfg.samples.gamma)
-         if cfg.samples.include_q else None)
-    samples = query_samples(env, states, rng, cfg.samples, q)
-    return samples, int(rng.integers(2**31))
+    return samples, dann_seed
 
 
 def sample_rows(domain: str, env_name: str, seed: int, samples: Samples, labels: np.ndarray | None) -> dict:
