@@ -5,19 +5,22 @@ One module-scoped run of the whole DAG (``python -m stages.repro --profile smoke
 then: every declared output exists, a second ``dvc repro`` has nothing to do, rerunning a
 stage by hand gives byte-identical files, and a two-scenario joblib multirun writes the same
 artifacts at the same paths.
+
+This file is most of the suite's time (docs/developing.md, "Suite time"): the checks after
+the DAG use its cheapest stages that still make each point.
 """
 
 from __future__ import annotations
 
 import hashlib
 import os
-import shutil
 import subprocess
 import sys
 from pathlib import Path
 
 import pytest
 import yaml
+from fresh_copy import copy_numba_cache, copy_tracked
 
 pytestmark = pytest.mark.slow
 
@@ -42,12 +45,8 @@ def _digests(folder: Path) -> dict[str, str]:
 def repo(tmp_path_factory) -> Path:
     """A fresh git repository of the tracked files, with the smoke DAG reproduced in it."""
     repo = tmp_path_factory.mktemp("datlan")
-    tracked = subprocess.run(["git", "ls-files", "-z"], cwd=ROOT, capture_output=True, check=True).stdout
-    for name in filter(None, tracked.decode().split("\0")):
-        source = ROOT / name
-        if source.is_file():
-            (repo / name).parent.mkdir(parents=True, exist_ok=True)
-            shutil.copy2(source, repo / name)
+    copy_tracked(ROOT, repo)
+    copy_numba_cache(ROOT, repo)  # git-ignored and .dvcignore'd: neither git nor DVC sees it
     _run(["git", "init", "-q"], repo)
     _run(["git", "add", "-A"], repo)
     _run(["git", "-c", "user.name=test", "-c", "user.email=test@example.com", "commit", "-q", "-m", "copy"], repo)
@@ -80,8 +79,11 @@ def test_second_repro_has_nothing_to_do(repo):
 
 
 def test_stage_rerun_is_byte_identical(repo):
+    # Between them, these two write every artifact format (parquet, MCAP, node-link JSON,
+    # safetensors); the multirun below reruns train_dann (torch); tests/stages runs every
+    # stage of the chain twice in process.
     for command, folder in ((["stages.explore", "env=game1"], "data/explore/game1"),
-                            (["stages.learn_target", "scenario=S5"], "data/target/S5")):
+                            (["stages.extract_skills", "env=game1"], "data/skills/game1")):
         before = _digests(repo / folder)
         _run([sys.executable, "-m", *command, "profile=smoke"], repo)
         assert _digests(repo / folder) == before, folder
