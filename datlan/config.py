@@ -1,7 +1,7 @@
 """Structured configs: the dataclasses that validate what Hydra composes from ``conf/``.
 
 Every library module defines the frozen config dataclass of its own numbers (``SarsaConfig``
-in :mod:`datlan.agents.sarsa`, ``DannConfig`` in :mod:`datlan.transfer.dann`, ...). This module
+in :mod:`datlan.agents.sarsa`, ``DannConfig`` in :mod:`datlan.transfer.dann_config`, ...). This module
 adds the few that belong to the experiment rather than to an algorithm (:class:`ProfileConfig`,
 :class:`ScenarioConfig`, :class:`PathsConfig`), assembles them all into
 :class:`ExperimentConfig`, and turns a composed plain mapping into that tree with
@@ -43,13 +43,13 @@ if typing.TYPE_CHECKING:
     from datlan.agents.datlan import DatlanConfig
     from datlan.metrics.config import MetricsConfig
     from datlan.report.config import ReportConfig
-    from datlan.transfer.dann import DannConfig
+    from datlan.transfer.dann_config import DannConfig
 
 #: Config classes whose modules pull in torch, scipy or matplotlib: imported only when a group
 #: that uses them is validated, so that a stage pays only for the libraries it needs.
 _LAZY_CLASSES = {
     "DatlanConfig": "datlan.agents.datlan",
-    "DannConfig": "datlan.transfer.dann",
+    "DannConfig": "datlan.transfer.dann_config",
     "MetricsConfig": "datlan.metrics.config",
     "ReportConfig": "datlan.report.config",
 }

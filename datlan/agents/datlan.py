@@ -34,6 +34,7 @@ target/source options, ``R`` source regions, ``G`` option features, ``d`` state 
 from __future__ import annotations
 
 from dataclasses import dataclass, field, fields
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -54,12 +55,15 @@ from datlan.envs.world import World
 from datlan.features.fourier import FourierBasis
 from datlan.skills.nearest import nearest_vote_many
 from datlan.transfer.algorithm1 import regress_option_weights, regression_targets
-from datlan.transfer.dann import DANN, DannConfig
+from datlan.transfer.dann_config import DannConfig
 from datlan.transfer.fitness import FitnessConfig, admissible, matching_fitness, trajectory_fitness
 from datlan.transfer.gestation import border_initial_values, border_mask
 from datlan.transfer.knn import KnnConfig, keep_mask
 from datlan.transfer.mapping import InterTaskMapping, inter_task_mapping
 from datlan.transfer.samples import SampleConfig, Samples, monte_carlo_q, query_samples, unique_states
+
+if TYPE_CHECKING:  # torch loads only when an agent trains its own DANN (the library path)
+    from datlan.transfer.dann import DANN
 
 __all__ = ["DatlanConfig", "SourceKnowledge", "TransferInputs", "target_samples", "transfer_inputs", "TransferResult",
            "DatlanAgent", "target_region_lookup"]
@@ -402,6 +406,8 @@ class DatlanAgent:
         self.transitions_ = tr
         queries = len(target) * env.n_actions
         if self.transfer is None:
+            from datlan.transfer.dann import DANN
+
             self.dann_ = DANN(self.dann).fit(src.samples.x, src.labels, target.x, seed=dann_seed)
             inputs = transfer_inputs(self.dann_, dann_seed, src, target, self.knn)
         else:

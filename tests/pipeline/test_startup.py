@@ -52,15 +52,18 @@ def test_every_datlan_io_name_resolves_to_its_module():
 
 
 def test_each_stage_imports_only_the_libraries_it_uses():
-    light, metrics, learning = _imported_in_steps(
+    light, metrics, learning, dann = _imported_in_steps(
         ("stages.explore", "stages.filter_knn", "stages.repro"),
         ("stages.compute_metrics",),
-        tuple(f"stages.{s}" for s in ("extract_skills", "learn_source", "export_samples", "train_dann",
+        tuple(f"stages.{s}" for s in ("extract_skills", "learn_source", "export_samples",
                                       "learn_baselines", "learn_target")),
+        ("stages.train_dann",),
     )
     assert light <= {"mcap"}, light  # explore writes its trajectories as MCAP
     assert metrics - light <= {"scipy.stats"}, metrics  # datlan.metrics: the intervals
-    assert "matplotlib" not in learning, learning  # only the report stage draws
+    assert "torch" not in learning, learning  # learn_target reads the DANN's results, train_dann trains it
+    assert "torch" in dann
+    assert "matplotlib" not in dann, dann  # only the report stage draws
 
 
 def test_conf_never_sets_hydra_mode():
