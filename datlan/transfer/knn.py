@@ -278,4 +278,3 @@ def keep_mask(features, labels, config: KnnConfig = KnnConfig()) -> np.ndarray:
         return np.ones(len(features), dtype=bool)
     kept = knn_filter(features, labels, config)
     return kept if kept.any() else np.ones(len(features), dtype=bool)
-
