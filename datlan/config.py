@@ -31,12 +31,15 @@ from typing import Annotated, Any, Literal, TypeVar
 
 import functools
 import importlib
+import math
+import re
 import sys
 
 from datlan.agents.gsl import GslConfig
 from datlan.agents.sarsa import SarsaConfig
 from datlan.agents.scl import SclConfig
 from datlan.envs import CombatConfig, FourRoomConfig
+from datlan.envs.layout import check_layout
 from datlan.transfer.knn import KnnConfig
 
 if typing.TYPE_CHECKING:
@@ -76,6 +79,7 @@ __all__ = [
     "ConfigError",
     "Tagged",
     "ProfileConfig",
+    "WorkersConfig",
     "ScenarioConfig",
     "PathsConfig",
     "AgentsConfig",
@@ -90,6 +94,9 @@ __all__ = [
     "TRANSFER_AGENTS",
     "validate",
     "check_override_keys",
+    "SAFE_NAME",
+    "SEED_LIMIT",
+    "memory_estimate",
 ]
 
 T = TypeVar("T")
@@ -104,6 +111,27 @@ TRANSFER_AGENTS: tuple[str, ...] = ("datlan_mf", "datlan_tf")
 
 class ConfigError(ValueError):
     """A composed config does not fit its structured config; the message names the key."""
+
+
+#: Names that become folder names (environments, scenarios, agents, profiles): letters, digits,
+#: ``_`` and ``-`` only, so that no name can be empty, hidden, or climb out of its folder
+#: (``env.name=../../conf``; docs/artifacts.md, "Paths").
+SAFE_NAME = re.compile(r"[A-Za-z0-9_-]+")
+
+#: Root seeds are stored in int64 columns: ``first_seed + n_seeds - 1`` must fit.
+SEED_LIMIT = 2**63 - 1
+
+#: Integers in a config must fit numpy's int64 (every count and seed ends up in one).
+_INT_LIMIT = 2**63 - 1
+
+
+def check_name(where: str, value: Any) -> None:
+    """Refuse a name that would not be a safe folder name (see :data:`SAFE_NAME`)."""
+    if not isinstance(value, str) or not SAFE_NAME.fullmatch(value):
+        raise ConfigError(
+            f"config key '{where}' must be a name of letters, digits, '_' and '-' (it becomes a folder "
+            f"name), got {value!r}"
+        )
 
 
 #: The config dataclass of each world kind (``kind:`` in ``conf/env/``).
@@ -157,6 +185,9 @@ class ProfileConfig:
             raise ValueError(f"n_seeds must be >= 1, got {self.n_seeds}")
         if self.first_seed < 0:
             raise ValueError(f"first_seed must be >= 0, got {self.first_seed}")
+        if self.first_seed + self.n_seeds - 1 > SEED_LIMIT:
+            raise ValueError(f"first_seed must be <= {SEED_LIMIT - self.n_seeds + 1} so that the last seed "
+                             f"first_seed + n_seeds - 1 fits in int64, got {self.first_seed}")
         if self.n_episodes < 1:
             raise ValueError(f"n_episodes must be >= 1, got {self.n_episodes}")
 
@@ -198,8 +229,39 @@ class ScenarioConfig:
 
 
 @dataclasses.dataclass(frozen=True)
+class WorkersConfig:
+    """How many processes run the seeds of a stage (``conf/workers/``; stages/_parallel.py).
+
+    Never part of an artifact or of a stage's DVC command: artifacts are byte-identical
+    whatever the worker count, so changing it reruns nothing.
+
+    Parameters
+    ----------
+    n_workers : int or None
+        Worker processes per stage; ``None``: the cores this process may run on.
+    start_method : {"fork", "spawn", "forkserver"}
+        How workers start (:mod:`multiprocessing`); ``fork`` inherits the loaded modules.
+    """
+
+    n_workers: int | None = None
+    start_method: Literal["fork", "spawn", "forkserver"] = "fork"
+
+    def __post_init__(self) -> None:
+        if self.n_workers is not None and self.n_workers < 1:
+            raise ValueError(f"n_workers must be >= 1 or null (the cores available), got {self.n_workers}")
+
+
+@dataclasses.dataclass(frozen=True)
 class PathsConfig:
-    """Output folders of the stages, relative to the repository root (``conf/paths/``)."""
+    """Output folders of the stages, relative to the repository root (``conf/paths/``).
+
+    Each of the ten roots holds one stage's outputs (``<root>/<env or scenario>``; ``reports``
+    is the report stage's output as a whole). Roots must be relative, without ``..``, and must
+    not lie inside one another, so that a stage's swap can only ever replace its own folder.
+    ``tmp`` holds the stages' temporaries and locks (listed in ``.dvcignore``). With
+    ``allow_outside_repo: true`` the roots may be absolute or climb out with ``..`` (for a
+    scratch disk); the stages still check that no root is a source folder of the repository.
+    """
 
     explore: str
     skills: str
@@ -211,12 +273,38 @@ class PathsConfig:
     baselines: str
     metrics: str
     reports: str
+    tmp: str = "data/.tmp"
+    allow_outside_repo: bool = False
+    min_free_mb: int = 64
 
     def __post_init__(self) -> None:
-        for f in dataclasses.fields(self):
-            value = getattr(self, f.name)
-            if not value or value.startswith("/"):
-                raise ValueError(f"{f.name} must be a relative path, got {value!r}")
+        for name in (*self.roots(), "tmp"):
+            value = getattr(self, name)
+            if not value or not value.strip():
+                raise ValueError(f"{name} must be a folder path, got {value!r}")
+            parts = value.replace("\\", "/").split("/")
+            if not self.allow_outside_repo:
+                if value.startswith("/"):
+                    raise ValueError(f"{name} must be a relative path inside the repository, got {value!r}; "
+                                     "set paths.allow_outside_repo=true to write elsewhere")
+                if ".." in parts:
+                    raise ValueError(f"{name} must stay inside the repository (no '..'), got {value!r}; "
+                                     "set paths.allow_outside_repo=true to write elsewhere")
+            if any(p in (".", "") for p in parts[1:-1]) or parts[0] == ".":
+                raise ValueError(f"{name} must be a plain folder path (no '.' or empty segments), got {value!r}")
+        if self.min_free_mb < 0:
+            raise ValueError(f"min_free_mb must be >= 0, got {self.min_free_mb}")
+        norm = {n: tuple(p for p in getattr(self, n).strip("/").split("/") if p) for n in (*self.roots(), "tmp")}
+        for a, pa in norm.items():
+            for b, pb in norm.items():
+                if a < b and (pa[: len(pb)] == pb or pb[: len(pa)] == pa):
+                    raise ValueError(f"{a} and {b} must be separate folders, neither inside the other, "
+                                     f"got {getattr(self, a)!r} and {getattr(self, b)!r}")
+
+    @classmethod
+    def roots(cls) -> tuple[str, ...]:
+        """The names of the ten output roots (every field but ``tmp`` and the settings)."""
+        return tuple(f.name for f in dataclasses.fields(cls) if f.type in (str, "str") and f.name != "tmp")
 
 
 @dataclasses.dataclass(frozen=True, eq=False)  # hashed by identity: typing hashes annotations
@@ -284,6 +372,53 @@ class ExperimentConfig:
     report: ReportConfig | None = None
     env: EnvConfig | None = None
     scenario: ScenarioConfig | None = None
+    workers: WorkersConfig = WorkersConfig()
+
+    def __post_init__(self) -> None:
+        check_name("profile.name", self.profile.name)
+        worlds = [("env", self.env)]
+        if self.scenario is not None:
+            check_name("scenario.name", self.scenario.name)
+            worlds += [("scenario.source", self.scenario.source), ("scenario.target", self.scenario.target)]
+        for where, world in worlds:
+            if world is None:
+                continue
+            check_name(f"{where}.name", world.name)
+            if isinstance(world, FourRoomConfig):
+                try:
+                    check_layout(world.layout)
+                except ValueError as err:
+                    raise ConfigError(f"config key '{where}.layout': {err}") from None
+        if self.agents is not None:
+            for f in dataclasses.fields(self.agents):
+                agent = getattr(self.agents, f.name)
+                if agent is not None and hasattr(agent, "name"):
+                    check_name(f"agents.{f.name}.name", agent.name)
+
+
+def memory_estimate(cfg: ExperimentConfig) -> dict[str, int]:
+    """Bytes the largest arrays of a run need, per config key that sizes them.
+
+    - an episode's buffers: ``max_steps`` (and ``explore_max_steps``) x the per-step record
+      (state, next state, action, reward, done, about 16 float64s), per environment;
+    - the learning records: ``profile.n_episodes`` x ``profile.n_seeds`` x 5 agents x about 8
+      numbers of 8 bytes.
+
+    A stage compares these with the machine's memory before it starts (``stages._common``), so
+    that ``env.max_steps=1000000000000`` is refused naming the key and the size, not deep inside
+    numpy.
+    """
+    per_step = 16 * 8
+    out = {"profile.n_episodes": cfg.profile.n_episodes * cfg.profile.n_seeds * len(AGENT_NAMES) * 8 * 8}
+    worlds = [("env", cfg.env)]
+    if cfg.scenario is not None:
+        worlds += [("scenario.source", cfg.scenario.source), ("scenario.target", cfg.scenario.target)]
+    for where, world in worlds:
+        for key in ("max_steps", "explore_max_steps"):
+            value = getattr(world, key, None) if world is not None else None
+            if isinstance(value, int):
+                out[f"{where}.{key}"] = value * per_step
+    return out
 
 
 # --------------------------------------------------------------------------------------------
@@ -388,9 +523,15 @@ def _convert(tp: Any, value: Any, where: str) -> Any:
             raise ConfigError(f"config key '{where}' must be one of {allowed}; got {value!r}") from None
     if tp is float:
         if isinstance(value, (int, float)) and not isinstance(value, bool):
+            if isinstance(value, int) and abs(value) > _INT_LIMIT:
+                raise ConfigError(f"config key '{where}' must be a float of moderate size, got {value}")
+            if not math.isfinite(value):
+                raise ConfigError(f"config key '{where}' must be a finite number, got {value}")
             return float(value)
     elif tp is int:
         if isinstance(value, int) and not isinstance(value, bool):
+            if abs(value) > _INT_LIMIT:
+                raise ConfigError(f"config key '{where}' must fit in int64 (|value| <= {_INT_LIMIT}), got {value}")
             return value
     elif tp is bool or tp is str:
         if isinstance(value, tp):
@@ -467,6 +608,8 @@ def validate(schema: type[T], data: Mapping[str, Any], where: str = "") -> T:
         kwargs[name] = _convert(_field_hint(schema, name), data[name], key)
     try:
         return schema(**kwargs)
+    except ConfigError:
+        raise
     except (ValueError, TypeError) as err:
         message = str(err)
         # Library checks say "n_seeds must be >= 1, got 0": put the full key in front.
@@ -477,7 +620,7 @@ def validate(schema: type[T], data: Mapping[str, Any], where: str = "") -> T:
 
 
 #: Groups every stage reads: what to run (profile), where (paths), on what (env, scenario).
-ALWAYS_READ = ("profile", "paths", "env", "scenario")
+ALWAYS_READ = ("profile", "paths", "env", "scenario", "workers")
 
 
 def select_groups(data: Mapping[str, Any], reads: Collection[str]) -> dict[str, Any]:

@@ -21,9 +21,11 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import errno
 import logging
 import os
 import shutil
+import signal
 import sys
 import tempfile
 from collections.abc import Callable, Collection, Iterable, Iterator, Sequence
@@ -192,6 +194,9 @@ class Stage:
     cfg: ExperimentConfig
     log: logging.Logger
     overrides: tuple[str, ...] = ()
+    #: The folder the configured paths are relative to: where the stage runs (DVC runs stages in
+    #: the repository root), as for the paths it reads.
+    repo: Path = dataclasses.field(default_factory=Path.cwd)
 
     @property
     def seeds(self) -> tuple[int, ...]:
@@ -260,28 +265,243 @@ class Stage:
     def output(self, path: str | os.PathLike) -> Iterator[Path]:
         """A fresh folder to write this stage's outputs into; it becomes ``path`` on success.
 
-        The files are written (through :mod:`datlan.io`) into a hidden sibling folder, which
-        replaces ``path`` only when the block ends without error; if the stage fails or is
-        killed, ``path`` keeps its previous content (or stays absent) and no stale file from an
-        earlier run survives a rerun.
+        ``path`` must be ``<root>/<name>`` of one of the configured roots (``paths.*``), or a
+        root itself (the report), with a safe ``name`` (:func:`output_target`). The files are
+        written into a temporary folder under ``paths.tmp`` (ignored by DVC), under a per-output
+        lock: a second run of the same output refuses with a message. When the block ends
+        without error the previous output is renamed aside, the new folder renamed in, and the
+        old one removed (:class:`OutputSwap`); a stage failed, interrupted or killed at any point
+        leaves ``path`` with its previous content (or absent), and the next run removes the
+        leftovers and finishes an interrupted swap before it starts.
         """
-        final = Path(path)
-        final.parent.mkdir(parents=True, exist_ok=True)
-        tmp = Path(tempfile.mkdtemp(dir=final.parent, prefix=f".{final.name}.", suffix=".tmp"))
+        target = output_target(path, self.cfg.paths, self.repo)
+        expected = stage_output(self)
+        if expected is not None and target != expected:
+            raise OutputError(f"stage {self.name} writes {expected}, not {target}")
+        with OutputSwap(target, tmp_root(self.cfg.paths, self.repo), self.name) as new:
+            yield new
+
+# --------------------------------------------------------------------------------------------
+# Output paths, temporaries, locks and the swap (docs/artifacts.md, "Paths, temporaries and locks")
+# --------------------------------------------------------------------------------------------
+
+#: The repository root: configured paths are relative to it.
+REPO = CONF_DIR.parent
+
+#: Folders of the repository that no output root may be, hold, or lie in.
+SOURCE_FOLDERS = (".git", ".dvc", "conf", "datlan", "stages", "tests", "docs", "bench", ".venv")
+
+#: The line a stage (or ``stages.repro``) ends with on SIGINT or SIGTERM.
+INTERRUPTED = "interrupted; rerun dvc repro to resume"
+
+
+#: Roots that are one stage's output as a whole (the report); the others hold one folder per item.
+WHOLE_ROOTS = ("reports",)
+
+
+class OutputError(ConfigError):
+    """An output path, a lock or the disk does not allow the stage to write; names the path."""
+
+
+def _inside(path: Path, folder: Path) -> bool:
+    return path == folder or folder in path.parents
+
+
+def root_path(value: str, repo: Path, key: str, allow_outside: bool) -> Path:
+    """The configured folder ``value`` (``paths.<key>``) resolved; it must lie in ``repo`` unless
+    ``allow_outside``, and never be, hold or lie in a source folder of the repository."""
+    root = (repo / value).resolve()
+    repo = repo.resolve()
+    if not allow_outside and (root == repo or not _inside(root, repo)):
+        raise OutputError(f"config key 'paths.{key}' resolves to {root}, outside the repository {repo} "
+                          "(a symbolic link?); use a folder inside it, or set paths.allow_outside_repo=true")
+    if root == repo or _inside(repo, root):
+        raise OutputError(f"config key 'paths.{key}' resolves to {root}, which holds the repository; "
+                          "choose a folder of its own")
+    if repo != REPO.resolve() and _inside(repo, REPO.resolve()):
+        raise OutputError(f"the stages run in {repo}, inside the repository {REPO}: run them from its root")
+    for name in SOURCE_FOLDERS:
+        if any(_inside(root, base / name) or _inside(base / name, root) for base in (repo, REPO.resolve())):
+            raise OutputError(f"config key 'paths.{key}' resolves to {root}, which overlaps the repository's "
+                              f"source folder {name}/; choose another folder (e.g. data/{key})")
+    return root
+
+
+def tmp_root(paths: Any, repo: Path = REPO) -> Path:
+    """``paths.tmp`` resolved and checked like a root."""
+    return root_path(paths.tmp, repo, "tmp", paths.allow_outside_repo)
+
+
+def output_target(path: str | os.PathLike, paths: Any, repo: Path = REPO) -> Path:
+    """The resolved output folder ``path``, checked: ``<root>/<name>`` of a configured root with a
+    safe name (:data:`datlan.config.SAFE_NAME`), or a root itself, and not a symbolic link.
+
+    Raises
+    ------
+    OutputError
+        Naming the path and the rule it breaks.
+    """
+    from datlan.config import SAFE_NAME
+
+    roots = {root_path(getattr(paths, k), repo, k, paths.allow_outside_repo): k for k in paths.roots()}
+    raw = Path(path)
+    raw = raw if raw.is_absolute() else repo / raw
+    if raw.name in ("", ".", ".."):
+        raise OutputError(f"output folder {str(path)!r} has no name of its own; a name (env, scenario) is empty or '..'")
+    target = raw.parent.resolve() / raw.name
+    if target.is_symlink():
+        raise OutputError(f"output folder {target} is a symbolic link; remove it (a stage replaces only real folders)")
+    if target in roots:
+        if roots[target] in WHOLE_ROOTS:
+            return target
+        raise OutputError(f"output folder {target} is the root paths.{roots[target]} itself; a stage writes "
+                          f"<root>/<name> (is a name empty?)")
+    if target.parent not in roots:
+        raise OutputError(f"output folder {target} is not directly inside a configured root "
+                          f"(paths.{', paths.'.join(paths.roots())}); a name must not contain '/' or '..'")
+    if not SAFE_NAME.fullmatch(target.name):
+        raise OutputError(f"output folder {target}: name {target.name!r} must be letters, digits, '_' and '-'")
+    return target
+
+
+def _key(target: Path) -> str:
+    """The file-name stem of ``target``'s temporaries and lock: its name and a digest of its path."""
+    import hashlib
+
+    return f"{target.name}.{hashlib.blake2b(str(target).encode(), digest_size=6).hexdigest()}"
+
+
+def _fsync_dir(folder: Path) -> None:
+    fd = os.open(folder, os.O_RDONLY)
+    try:
+        os.fsync(fd)
+    finally:
+        os.close(fd)
+
+
+class OutputSwap:
+    """Write a new version of the output folder ``target`` and swap it in (a context manager).
+
+    Layout under ``tmp`` (one key per output: its name and a digest of its path):
+
+    - ``<key>.lock``: held with ``flock`` while the run writes; a second run refuses at once;
+    - ``<key>.new.<random>``: the folder the run writes (entered as the ``with`` value);
+    - ``<key>.old``: the previous output, renamed aside during the swap.
+
+    The swap is three steps: rename ``target`` to ``<key>.old``, rename the new folder to
+    ``target``, remove ``<key>.old``. On entry (under the lock) leftovers of a killed run are
+    cleaned: a ``<key>.old`` with no ``target`` is renamed back (a crash between the first two
+    steps), any other ``<key>.old`` and every ``<key>.new.*`` removed, and the hidden siblings
+    ``.<name>.*.tmp`` that earlier versions of the stages left next to ``target`` removed. Only
+    ``target`` and these names are ever removed.
+    """
+
+    def __init__(self, target: Path, tmp: Path, stage: str = "stage"):
+        self.target, self.tmp, self.stage = target, tmp, stage
+        self.key = _key(target)
+        self.lock_path = tmp / f"{self.key}.lock"
+        self.old = tmp / f"{self.key}.old"
+        self._fd: int | None = None
+        self.new: Path | None = None
+
+    def _lock(self) -> None:
+        import fcntl
+
+        while True:
+            fd = os.open(self.lock_path, os.O_RDWR | os.O_CREAT, 0o644)
+            try:
+                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            except BlockingIOError:
+                os.close(fd)
+                raise OutputError(f"another run is writing {self.target} (lock {self.lock_path} is held); "
+                                  f"wait for it to finish, or end it, then rerun") from None
+            try:
+                same = os.fstat(fd).st_ino == os.stat(self.lock_path).st_ino
+            except FileNotFoundError:  # the holder removed it as we opened it: take a fresh one
+                same = False
+            if same:
+                self._fd = fd
+                return
+            os.close(fd)
+
+    def _unlock(self) -> None:
+        if self._fd is not None:
+            with contextlib.suppress(FileNotFoundError):
+                os.unlink(self.lock_path)
+            os.close(self._fd)
+            self._fd = None
+
+    def recover(self) -> None:
+        """Finish or undo what a killed run left (call under the lock)."""
+        if self.old.exists():
+            if not self.target.exists():
+                os.replace(self.old, self.target)  # killed between the two renames: keep the previous output
+            else:
+                shutil.rmtree(self.old)
+        for stale in self.tmp.glob(f"{glob_escape(self.key)}.new.*"):
+            shutil.rmtree(stale, ignore_errors=True)
+        for stale in self.target.parent.glob(f".{glob_escape(self.target.name)}.*.tmp"):
+            if stale.is_dir() and not stale.is_symlink():
+                shutil.rmtree(stale, ignore_errors=True)
+
+    def __enter__(self) -> Path:
         try:
-            yield tmp
-            os.chmod(tmp, 0o755)
-            old = None
-            if final.exists():
-                old = final.with_name(f".{final.name}.old.tmp")
-                shutil.rmtree(old, ignore_errors=True)
-                os.replace(final, old)
-            os.replace(tmp, final)
-            if old is not None:
-                shutil.rmtree(old)
+            self.tmp.mkdir(parents=True, exist_ok=True)
+            self.target.parent.mkdir(parents=True, exist_ok=True)
+        except OSError as err:
+            raise OutputError(f"cannot create {err.filename or self.tmp}: {err.strerror}; "
+                              "make the data folder writable") from None
+        self._lock()
+        try:
+            self.recover()
+            self.new = Path(tempfile.mkdtemp(dir=self.tmp, prefix=f"{self.key}.new."))
         except BaseException:
-            shutil.rmtree(tmp, ignore_errors=True)
+            self._unlock()
             raise
+        return self.new
+
+    def __exit__(self, kind, value, tb) -> None:
+        try:
+            if kind is None:
+                self._swap()
+        except BaseException:
+            self._undo()
+            raise
+        else:
+            if kind is not None:
+                self._undo()
+        finally:
+            self._unlock()
+
+    def _swap(self) -> None:
+        os.chmod(self.new, 0o755)
+        try:
+            if self.target.exists():
+                if self.target.is_symlink() or not self.target.is_dir():
+                    raise OutputError(f"{self.target} is not a folder; move it away (a stage replaces only its own folder)")
+                os.replace(self.target, self.old)
+            os.replace(self.new, self.target)
+        except OSError as err:
+            if err.errno == errno.EXDEV:
+                raise OutputError(f"paths.tmp ({self.tmp}) and {self.target} are on different file systems; "
+                                  "set paths.tmp to a folder on the same one") from None
+            raise
+        _fsync_dir(self.target.parent)
+        if self.old.exists():
+            shutil.rmtree(self.old)
+
+    def _undo(self) -> None:
+        if self.new is not None:
+            shutil.rmtree(self.new, ignore_errors=True)
+        if self.old.exists() and not self.target.exists():
+            os.replace(self.old, self.target)
+
+
+def glob_escape(text: str) -> str:
+    """``text`` with glob's special characters escaped."""
+    import glob
+
+    return glob.escape(text)
 
 
 def learn_record(agent: Any, env: Any, seed: int, n_episodes: int) -> LearningRecord:
@@ -392,9 +612,11 @@ def stage_main(name: str, run: Callable[[Stage], None], needs: Needs, reads: Seq
         except ConfigError as err:  # a config mistake needs its message, not a traceback
             raise SystemExit(f"Error: {err}") from None
         overrides = tuple(HydraConfig.get().overrides.task)
+        stage = Stage(name=name, cfg=experiment, log=logging.getLogger(f"stages.{name}"), overrides=overrides)
         try:
-            run(Stage(name=name, cfg=experiment, log=logging.getLogger(f"stages.{name}"), overrides=overrides))
-        except ArtifactError as err:  # names the file and the stage that makes it; no traceback needed
+            preflight(stage)
+            run(stage)
+        except (ArtifactError, ConfigError) as err:  # names the file or key; no traceback needed
             raise SystemExit(f"Error: {err}") from None
 
     def main() -> None:
@@ -405,10 +627,107 @@ def stage_main(name: str, run: Callable[[Stage], None], needs: Needs, reads: Seq
             sys.exit(f"Error: {err}")
         if not any(a.startswith("hydra.job.name=") for a in args):
             sys.argv.append(f"hydra.job.name={name}")
-        with _without_mode_probe(args):
-            task()
+        previous = signal.signal(signal.SIGTERM, _raise_interrupt)
+        try:
+            with _without_mode_probe(args):
+                task()
+        except KeyboardInterrupt:  # SIGINT or SIGTERM: the output folder is left as it was
+            print(INTERRUPTED, file=sys.stderr)
+            sys.exit(130)
+        finally:
+            signal.signal(signal.SIGTERM, previous)
 
     return main
+
+
+def _raise_interrupt(signum: int, frame: Any) -> None:
+    """SIGTERM handler: unwind like SIGINT, so that temporaries are removed and locks released."""
+    raise KeyboardInterrupt
+
+
+#: The ``paths`` root each stage writes under (its output is ``<root>/<env or scenario>``, the
+#: report's the root itself).
+STAGE_ROOTS = {
+    "explore": "explore", "extract_skills": "skills", "learn_source": "source", "export_samples": "samples",
+    "train_dann": "dann", "filter_knn": "knn", "learn_target": "target", "learn_baselines": "baselines",
+    "compute_metrics": "metrics", "report": "reports",
+}
+
+
+def _tree_size(folder: Path) -> int:
+    total = 0
+    for dirpath, _, files in os.walk(folder):
+        for f in files:
+            with contextlib.suppress(OSError):
+                total += os.lstat(os.path.join(dirpath, f)).st_size
+    return total
+
+
+def _size(n: float) -> str:
+    for unit in ("B", "KiB", "MiB", "GiB", "TiB", "PiB"):
+        if abs(n) < 1024 or unit == "PiB":
+            return f"{n:.0f} {unit}" if unit == "B" else f"{n:.1f} {unit}"
+        n /= 1024
+    raise AssertionError
+
+
+def stage_output(stage: Stage) -> Path | None:
+    """The output folder ``stage`` will write (``None`` for a stage this module does not know)."""
+    root = STAGE_ROOTS.get(stage.name)
+    if root is None or getattr(stage.cfg, "paths", None) is None:
+        return None
+    base = getattr(stage.cfg.paths, root)
+    if root == "reports":
+        return output_target(base, stage.cfg.paths, stage.repo)
+    item = getattr(stage.cfg, "env", None) or getattr(stage.cfg, "scenario", None)
+    if item is None:
+        return None
+    return output_target(f"{base}/{item.name}", stage.cfg.paths, stage.repo)
+
+
+def preflight(stage: Stage, memory: int | None = None) -> None:
+    """Checks before any work (docs/artifacts.md, "Early checks").
+
+    - the arrays the config sizes fit in the machine's memory (``datlan.config.memory_estimate``);
+    - the output folder is a valid ``<root>/<name>`` (:func:`output_target`);
+    - its parent and ``paths.tmp`` can be written (a file is created and removed in each);
+    - the free space there covers an estimate of the output: twice the size of the previous output
+      (old and new both exist during the swap), at least ``paths.min_free_mb``.
+
+    Raises
+    ------
+    OutputError
+        Naming the key or the folder, and the size needed.
+    """
+    from datlan.config import memory_estimate
+
+    if memory is None:
+        with contextlib.suppress(ValueError, OSError, AttributeError):
+            memory = os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES")
+    if memory:
+        for key, need in memory_estimate(stage.cfg).items():
+            if need > memory:
+                value = key.split(".")[-1]
+                raise OutputError(f"config key '{key}' is too large: its arrays need {_size(need)}, more than this "
+                                  f"machine's {_size(memory)} of memory; lower {value}")
+    target = stage_output(stage)
+    if target is None:
+        return
+    tmp = tmp_root(stage.cfg.paths, stage.repo)
+    for folder in (target.parent, tmp):
+        try:
+            folder.mkdir(parents=True, exist_ok=True)
+            fd, probe = tempfile.mkstemp(dir=folder, prefix=".write-probe.", suffix=".tmp")
+            os.close(fd)
+            os.unlink(probe)
+        except OSError as err:
+            raise OutputError(f"cannot write the output folder {folder} ({err.strerror}); make it writable "
+                              "or point paths.* elsewhere") from None
+    need = max(stage.cfg.paths.min_free_mb * 2**20, 2 * _tree_size(target) if target.is_dir() else 0)
+    free = shutil.disk_usage(tmp).free
+    if free < need:
+        raise OutputError(f"not enough free space for {target}: about {_size(need)} needed, {_size(free)} free in "
+                          f"{tmp}; free some space (paths.min_free_mb={stage.cfg.paths.min_free_mb} is the minimum)")
 
 
 def _sets_hydra_mode(args: Sequence[str]) -> bool:

@@ -110,11 +110,52 @@ def test_profile_ranges(key, value, expected):
     assert str(err.value) == expected
 
 
+PATHS = {name: f"data/{name}" for name in PathsConfig.roots()}
+
+
 def test_paths_must_be_relative():
-    paths = {f.name: f"data/{f.name}" for f in dataclasses.fields(PathsConfig)}
-    validate(PathsConfig, paths)
+    validate(PathsConfig, PATHS)
     with pytest.raises(ConfigError, match="'paths.knn' must be a relative path"):
-        validate(PathsConfig, {**paths, "knn": "/tmp/knn"}, "paths")
+        validate(PathsConfig, {**PATHS, "knn": "/tmp/knn"}, "paths")
+    assert validate(PathsConfig, {**PATHS, "knn": "/tmp/knn", "allow_outside_repo": True}).knn == "/tmp/knn"
+
+
+@pytest.mark.parametrize("value", ["../x", "data/../../x", "data/.."])
+def test_paths_must_stay_inside_the_repository(value):
+    with pytest.raises(ConfigError, match=r"'paths.explore' must stay inside the repository .*allow_outside_repo"):
+        validate(PathsConfig, {**PATHS, "explore": value}, "paths")
+    assert validate(PathsConfig, {**PATHS, "explore": value, "allow_outside_repo": True}).explore == value
+
+
+@pytest.mark.parametrize(("key", "value"), [("skills", "data/explore"), ("skills", "data/explore/x"),
+                                             ("explore", "data"), ("tmp", "data/dann/.tmp")])
+def test_paths_roots_must_not_nest(key, value):
+    with pytest.raises(ConfigError, match="must be separate folders"):
+        validate(PathsConfig, {**PATHS, key: value}, "paths")
+
+
+@pytest.mark.parametrize("value", ["", " ", "./data", "data//x"])
+def test_paths_must_be_plain_folders(value):
+    with pytest.raises(ConfigError, match="'paths.knn'"):
+        validate(PathsConfig, {**PATHS, "knn": value}, "paths")
+
+
+@pytest.mark.parametrize("value", [float("nan"), float("inf"), float("-inf")])
+def test_floats_must_be_finite(value):
+    with pytest.raises(ConfigError, match=r"config key 'inner.rate' must be a finite number"):
+        validate(Outer, {"count": 1, "inner": {"rate": value}})
+
+
+def test_ints_must_fit_int64():
+    validate(Outer, {"count": 2**63 - 1})
+    with pytest.raises(ConfigError, match=r"config key 'count' must fit in int64"):
+        validate(Outer, {"count": 99999999999999999999})
+
+
+def test_last_seed_must_fit_int64():
+    validate(ProfileConfig, {**PROFILE, "first_seed": 2**63 - 3})  # seeds 2**63-3 .. 2**63-1
+    with pytest.raises(ConfigError, match=r"config key 'profile.first_seed' must be <= "):
+        validate(ProfileConfig, {**PROFILE, "first_seed": 2**63 - 2}, "profile")
 
 
 def test_override_keys_are_checked_through_unions():
@@ -145,3 +186,60 @@ def test_agent_names_cover_baselines_and_transfer():
 
     assert set(BASELINE_AGENTS) | set(TRANSFER_AGENTS) == set(AGENT_NAMES)
     assert not set(BASELINE_AGENTS) & set(TRANSFER_AGENTS)
+
+
+# -- layouts: each error names the key (env.layout) ----------------------------------------------
+
+def _fourroom(layout: str) -> dict:
+    return {"kind": "fourroom", "name": "t", "layout": layout}
+
+
+@pytest.mark.parametrize(("layout", "expected"), [
+    ("###\n#G#\n###", "no start cell"),
+    ("####\n#G.#\n####\n", None),
+    ("#####\n#G#.#\n#####", r"cannot be reached from 1 start cell\(s\) \(row, col\) \(1, 3\)"),
+    ("####\n#..#\n####", "exactly one goal 'G', found 0"),
+    ("#####\n#GG.#\n#####", "exactly one goal 'G', found 2"),
+    ("####\n#G.#\n###", "same length; row 2 has 3"),
+    ("####\n#Gx#\n####", r"unknown characters \['x'\]"),
+    ("#.##\n#G.#\n####", "enclosed by walls"),
+    ("", "layout is empty"),
+])
+def test_layouts_are_checked_naming_the_key(layout, expected):
+    data = {"profile": PROFILE, "paths": PATHS, "env": _fourroom(layout)}
+    if expected is None:
+        assert validate(ExperimentConfig, data).env.layout == layout
+        return
+    with pytest.raises(ConfigError, match=r"^config key 'env.layout': .*" + expected):
+        validate(ExperimentConfig, data)
+
+
+def test_scenario_layouts_name_their_side():
+    good, bad = _fourroom("####\n#G.#\n####"), _fourroom("###\n#G#\n###")
+    scenario = {"name": "S1", "kind": "homogeneous", "agents": ["gsl"], "source": good, "target": bad}
+    with pytest.raises(ConfigError, match=r"^config key 'scenario.target.layout': layout has no start cell"):
+        validate(ExperimentConfig, {"profile": PROFILE, "paths": PATHS, "scenario": scenario})
+
+
+@given(st.lists(st.lists(st.sampled_from("#.."), min_size=3, max_size=6), min_size=3, max_size=6).filter(
+    lambda rows: len({len(r) for r in rows}) == 1))
+def test_accepted_layouts_reach_the_goal_from_every_start(rows):
+    """Property: a layout parse_layout accepts has a start cell and BFS reaches the goal from each."""
+    import numpy as np
+
+    from datlan.envs.layout import parse_layout, shortest_path_lengths
+
+    grid = [["#"] * (len(rows[0]) + 2)] + [["#", *r, "#"] for r in rows] + [["#"] * (len(rows[0]) + 2)]
+    free = [(i, j) for i, r in enumerate(grid) for j, c in enumerate(r) if c == "."]
+    if not free:
+        return
+    grid[free[0][0]][free[0][1]] = "G"
+    text = "\n".join("".join(r) for r in grid)
+    try:
+        layout = parse_layout(text)
+    except ValueError as err:
+        assert "no start cell" in str(err) or "cannot be reached" in str(err)
+        return
+    dist = shortest_path_lengths(layout)
+    starts = layout.start_cells()
+    assert len(starts) >= 1 and np.all(dist[starts[:, 0], starts[:, 1]] >= 1)

@@ -1,7 +1,9 @@
 """ASCII Four Room layouts: parsing and breadth-first shortest paths.
 
 A layout is text with one row per line: ``#`` wall, ``.`` free, ``G`` goal (free, exactly
-one). Cells are indexed ``(row, col)`` from 0 at the top-left character, the outer wall
+one). A valid layout is rectangular, enclosed by walls, has at least one free cell besides the
+goal (a start cell), and the goal is reachable from every start cell (breadth-first search);
+:func:`parse_layout` refuses anything else, saying what is wrong and where. Cells are indexed ``(row, col)`` from 0 at the top-left character, the outer wall
 included: the classic layout's hallway "(3, 6)" is line 3, character 6.
 """
 
@@ -12,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Layout", "parse_layout", "shortest_path_lengths"]
+__all__ = ["Layout", "check_layout", "parse_layout", "shortest_path_lengths"]
 
 _WALL, _FREE, _GOAL = "#", ".", "G"
 
@@ -48,17 +50,30 @@ class Layout:
 
 
 def parse_layout(text: str) -> Layout:
-    """Parse an ASCII layout.
+    """Parse and check an ASCII layout.
 
     >>> layout = parse_layout("####\\n#.G#\\n####")
     >>> layout.goal, int((~layout.walls).sum())
     ((1, 2), 2)
+
+    Raises
+    ------
+    ValueError
+        Ragged rows, unknown characters, not exactly one goal, an open border, no start cell,
+        or start cells from which the goal cannot be reached (the first few are named).
     """
+    if not isinstance(text, str):
+        raise ValueError(f"layout must be text, got {type(text).__name__}")
     lines = [line.rstrip() for line in text.strip("\n").splitlines()]
-    if not lines or len({len(line) for line in lines}) != 1:
-        raise ValueError("layout rows must all have the same length; check for ragged lines")
+    if not lines or not lines[0]:
+        raise ValueError("layout is empty; give rows of '#', '.' and one 'G'")
+    lengths = [len(line) for line in lines]
+    if len(set(lengths)) != 1:
+        bad = [i for i, n in enumerate(lengths) if n != lengths[0]]
+        raise ValueError(f"layout rows must all have the same length; row {bad[0]} has {lengths[bad[0]]} "
+                         f"characters, row 0 has {lengths[0]} (check for ragged lines)")
     chars = np.array([list(line) for line in lines])
-    unknown = set(np.unique(chars)) - {_WALL, _FREE, _GOAL}
+    unknown = {str(c) for c in np.unique(chars)} - {_WALL, _FREE, _GOAL}
     if unknown:
         raise ValueError(f"layout has unknown characters {sorted(unknown)}; use '#', '.', 'G'")
     goals = np.argwhere(chars == _GOAL)
@@ -68,7 +83,22 @@ def parse_layout(text: str) -> Layout:
     border = np.concatenate([walls[0], walls[-1], walls[:, 0], walls[:, -1]])
     if not border.all():
         raise ValueError("layout must be enclosed by walls ('#') on all four sides")
-    return Layout(walls=walls, goal=(int(goals[0, 0]), int(goals[0, 1])))
+    layout = Layout(walls=walls, goal=(int(goals[0, 0]), int(goals[0, 1])))
+    starts = layout.start_cells()
+    if len(starts) == 0:
+        raise ValueError("layout has no start cell: it needs at least one free cell '.' besides the goal")
+    dist = shortest_path_lengths(layout)
+    cut = starts[dist[starts[:, 0], starts[:, 1]] < 0]
+    if len(cut):
+        shown = ", ".join(f"({r}, {c})" for r, c in cut[:5].tolist()) + (", ..." if len(cut) > 5 else "")
+        raise ValueError(f"layout: the goal {layout.goal} cannot be reached from {len(cut)} start cell(s) "
+                         f"(row, col) {shown}; open a path or wall them off")
+    return layout
+
+
+def check_layout(text: str) -> None:
+    """Raise ``ValueError`` when ``text`` is not a valid layout (see :func:`parse_layout`)."""
+    parse_layout(text)
 
 
 def shortest_path_lengths(layout: Layout) -> np.ndarray:

@@ -4,15 +4,45 @@ from __future__ import annotations
 
 import logging
 import os
+import signal
+import subprocess
+import sys
+import textwrap
+import types
+from pathlib import Path
 
 import pytest
 
+from datlan.config import ConfigError, PathsConfig, validate
 from datlan.io import CorruptArtifactError, MissingArtifactError, read_table, write_table
-from stages._common import Stage, available, progress
+from stages._common import (
+    INTERRUPTED,
+    OutputError,
+    OutputSwap,
+    Stage,
+    available,
+    compose,
+    output_target,
+    preflight,
+    progress,
+    tmp_root,
+)
+
+ROOT = Path(__file__).resolve().parents[2]
 
 
-def _stage(caplog=None) -> Stage:
-    return Stage(name="demo", cfg=None, log=logging.getLogger("stages.demo"))
+def _paths(**values) -> PathsConfig:
+    return validate(PathsConfig, {**{name: f"data/{name}" for name in PathsConfig.roots()}, **values}, "paths")
+
+
+def _stage(repo: Path | None = None, name: str = "demo", **cfg) -> Stage:
+    """A stage whose configured roots are ``data/<root>`` under ``repo`` (a test's tmp_path)."""
+    config = types.SimpleNamespace(paths=_paths(**cfg.pop("paths", {})), **cfg)
+    return Stage(name=name, cfg=config, log=logging.getLogger("stages.demo"), repo=repo or ROOT)
+
+
+def _tree(folder: Path) -> dict[str, bytes]:
+    return {str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
 
 
 METRICS = {"scenario": ["S1"], "agent": ["gsl"], "seed": [0], "metric": ["jumpstart"], "value": [1.5]}
@@ -46,8 +76,8 @@ def test_read_passes_through_good_file(tmp_path):
 
 
 def test_output_replaces_folder_only_on_success(tmp_path):
-    stage = _stage()
-    target = tmp_path / "out" / "S1"
+    stage = _stage(tmp_path)
+    target = tmp_path / "data" / "metrics" / "S1"
     with stage.output(target) as out:
         (out / "a.txt").write_text("first")
         (out / "stale.txt").write_text("old")
@@ -64,14 +94,210 @@ def test_output_replaces_folder_only_on_success(tmp_path):
     assert sorted(p.name for p in target.iterdir()) == ["a.txt"]  # no stale file survives
     assert (target / "a.txt").read_text() == "second"
     assert sorted(os.listdir(target.parent)) == ["S1"]  # no temporary folder left behind
+    assert os.listdir(tmp_path / "data" / ".tmp") == []  # nor a temporary, a lock or an old copy
 
 
 def test_output_of_a_failed_first_run_leaves_nothing(tmp_path):
-    target = tmp_path / "S2"
+    target = tmp_path / "data" / "metrics" / "S2"
     with pytest.raises(KeyboardInterrupt):
-        with _stage().output(target):
+        with _stage(tmp_path).output(target):
             raise KeyboardInterrupt
-    assert not target.exists() and os.listdir(tmp_path) == []
+    assert not target.exists() and os.listdir(target.parent) == [] and os.listdir(tmp_path / "data" / ".tmp") == []
+
+
+def test_output_writes_into_the_ignored_tmp_folder(tmp_path):
+    with _stage(tmp_path).output("data/explore/env1") as out:
+        assert out.parent == tmp_path / "data" / ".tmp"
+        assert (tmp_path / "data" / ".tmp" / out.name).is_dir()
+    dvcignore = (ROOT / ".dvcignore").read_text().split()
+    assert ".tmp/" in dvcignore and ".*.tmp" in dvcignore
+
+
+# -- paths: no name or path may make the swap remove anything but the stage's own folder -------
+
+
+@pytest.mark.parametrize("override", ["env.name=", "env.name=../../conf", "env.name=a/b", "env.name=.hidden",
+                                      "env.name=env 1"])
+def test_env_names_that_are_not_folder_names_are_refused(override):
+    with pytest.raises(ConfigError, match=r"config key 'env.name' must be a name of letters, digits"):
+        compose(["env=env1", "profile=smoke", override], reads=())
+
+
+def test_scenario_and_profile_names_are_checked():
+    with pytest.raises(ConfigError, match=r"config key 'scenario.name'"):
+        compose(["scenario=S1", "scenario.name=../S1"], reads=())
+    with pytest.raises(ConfigError, match=r"config key 'scenario.source.name'"):
+        compose(["scenario=S1", "scenario.source.name=.."], reads=())
+    with pytest.raises(ConfigError, match=r"config key 'profile.name'"):
+        compose(["env=env1", "profile.name=a/b"], reads=())
+
+
+@pytest.mark.parametrize("override", ["paths.explore=../x", "paths.explore=/tmp/x", "paths.explore=data/../../x"])
+def test_paths_outside_the_repository_are_refused(override):
+    with pytest.raises(ConfigError, match=r"config key 'paths.explore' must .*allow_outside_repo"):
+        compose(["env=env1", "profile=smoke", override], reads=())
+
+
+@pytest.mark.parametrize("path", ["data/explore", "data/explore/../skills", "data/explore/a/b", "conf/env1",
+                                  "data/explore/..", "data/explore/.env1", "data/explore/env 1"])
+def test_output_target_refuses_anything_but_root_slash_name(tmp_path, path):
+    with pytest.raises(OutputError):
+        output_target(path, _paths(), tmp_path)
+
+
+def test_output_target_accepts_root_and_root_slash_name(tmp_path):
+    assert output_target("data/explore/env1", _paths(), tmp_path) == tmp_path / "data" / "explore" / "env1"
+    assert output_target("data/reports", _paths(), tmp_path) == tmp_path / "data" / "reports"
+
+
+def test_a_stage_writes_only_its_own_output(tmp_path):
+    stage = _stage(tmp_path, name="explore", env=types.SimpleNamespace(name="env1"), scenario=None)
+    with pytest.raises(OutputError, match=r"stage explore writes .*explore/env1, not .*explore/env2"):
+        with stage.output("data/explore/env2"):
+            pass
+    with pytest.raises(OutputError, match=r"not .*skills/env1"):
+        with stage.output("data/skills/env1"):
+            pass
+    with stage.output("data/explore/env1") as out:
+        (out / "a").write_text("1")
+
+
+def test_a_root_that_leaves_the_repository_through_a_link_is_refused(tmp_path):
+    outside = tmp_path / "outside"
+    repo = tmp_path / "repo"
+    outside.mkdir()
+    (repo / "data").mkdir(parents=True)
+    (repo / "data" / "explore").symlink_to(outside)
+    with pytest.raises(OutputError, match=r"'paths.explore' resolves to .*outside the repository"):
+        output_target("data/explore/env1", _paths(), repo)
+    assert output_target("data/explore/env1", _paths(allow_outside_repo=True), repo) == outside / "env1"
+
+
+@pytest.mark.parametrize("source", ["conf", "datlan", "stages", ".git", "docs"])
+def test_a_root_over_a_source_folder_is_refused_even_when_outside_roots_are_allowed(tmp_path, source):
+    with pytest.raises(OutputError, match=rf"overlaps the repository's source folder {source}/"):
+        output_target(f"{source}/env1", _paths(explore=source, allow_outside_repo=True), tmp_path)
+    with pytest.raises(OutputError, match="holds the repository"):
+        output_target("../env1", _paths(explore="..", allow_outside_repo=True), tmp_path)
+
+
+def test_output_target_refuses_a_symlinked_output(tmp_path):
+    (tmp_path / "data" / "explore").mkdir(parents=True)
+    (tmp_path / "elsewhere").mkdir()
+    (tmp_path / "data" / "explore" / "env1").symlink_to(tmp_path / "elsewhere")
+    with pytest.raises(OutputError, match="symbolic link"):
+        output_target("data/explore/env1", _paths(), tmp_path)
+
+
+def test_swap_leaves_sibling_outputs_alone(tmp_path):
+    stage = _stage(tmp_path)
+    for name in ("env1", "env2"):
+        with stage.output(f"data/explore/{name}") as out:
+            (out / "f.txt").write_text(name)
+    (tmp_path / "data" / "explore" / "keep.txt").write_text("not an output")
+    with stage.output("data/explore/env1") as out:
+        (out / "f.txt").write_text("again")
+    assert _tree(tmp_path / "data" / "explore") == {"env1/f.txt": b"again", "env2/f.txt": b"env2",
+                                                    "keep.txt": b"not an output"}
+
+
+# -- temporaries, crash recovery, locks, interrupts ----------------------------------------------
+
+
+def _swap(tmp_path, name="env1") -> OutputSwap:
+    paths = _paths()
+    return OutputSwap(output_target(f"data/explore/{name}", paths, tmp_path), tmp_root(paths, tmp_path))
+
+
+def test_a_second_run_of_the_same_output_refuses(tmp_path):
+    first = _swap(tmp_path)
+    with first as out:
+        (out / "a").write_text("1")
+        with pytest.raises(OutputError, match=r"another run is writing .*env1 \(lock .* is held\)"):
+            with _swap(tmp_path):
+                pass
+        with _swap(tmp_path, "env2") as other:  # another output is not blocked
+            (other / "b").write_text("2")
+    assert (tmp_path / "data" / "explore" / "env1" / "a").read_text() == "1"
+    with _swap(tmp_path) as out:  # released
+        (out / "a").write_text("3")
+    assert os.listdir(tmp_path / "data" / ".tmp") == []
+
+
+@pytest.mark.parametrize("point", ["written", "aside", "swapped"])
+def test_a_kill_at_any_point_of_the_swap_is_recovered_on_the_next_start(tmp_path, point):
+    """Simulate the state a SIGKILL leaves after each step, then start again."""
+    swap = _swap(tmp_path)
+    target = swap.target
+    with _swap(tmp_path) as out:
+        (out / "a").write_text("previous")
+    swap.tmp.mkdir(exist_ok=True)
+    new = swap.tmp / f"{swap.key}.new.x1y2"
+    new.mkdir()
+    (new / "a").write_text("half")
+    if point in ("aside", "swapped"):
+        os.replace(target, swap.old)  # step 1 done
+    if point == "swapped":
+        os.replace(new, target)       # step 2 done, the old copy not yet removed
+    (target.parent / ".env1.abc123.tmp").mkdir()  # a leftover of the stages before this scheme
+    with _swap(tmp_path) as out:
+        assert sorted(os.listdir(swap.tmp)) == [f"{swap.key}.lock", out.name]  # leftovers gone before work
+        assert (target / "a").read_text() == ("half" if point == "swapped" else "previous")
+        (out / "a").write_text("next")
+    assert _tree(target.parent) == {"env1/a": b"next"} and os.listdir(target.parent) == ["env1"]
+    assert os.listdir(swap.tmp) == []
+
+
+def test_a_failed_swap_keeps_the_previous_output(tmp_path, monkeypatch):
+    with _swap(tmp_path) as out:
+        (out / "a").write_text("previous")
+    real = os.replace
+    calls = []
+
+    def fail_second(src, dst):
+        calls.append(src)
+        if len(calls) == 2:
+            raise OSError(5, "Input/output error")
+        return real(src, dst)
+
+    monkeypatch.setattr(os, "replace", fail_second)
+    with pytest.raises(OSError):
+        with _swap(tmp_path) as out:
+            (out / "a").write_text("new")
+    monkeypatch.undo()
+    assert _tree(tmp_path / "data" / "explore") == {"env1/a": b"previous"}
+    assert os.listdir(tmp_path / "data" / ".tmp") == []
+
+
+_SLEEPER = textwrap.dedent("""
+    import sys, time
+    from stages._common import stage_main
+
+    def run(stage):
+        with stage.output(f"{stage.cfg.paths.explore}/env1") as out:
+            (out / "a").write_text("x")
+            print("ready", flush=True)
+            time.sleep(60)
+
+    stage_main("demo", run, needs="none", reads=())()
+""")
+
+
+@pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
+def test_sigint_and_sigterm_end_with_one_line_and_no_traceback(tmp_path, signum):
+    args = [f"paths.tmp={tmp_path / 'tmp'}", f"paths.explore={tmp_path / 'out'}", "paths.allow_outside_repo=true",
+            f"hydra.run.dir={tmp_path / 'run'}"]
+    proc = subprocess.Popen([sys.executable, "-c", _SLEEPER, *args],
+                            cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        assert proc.stdout.readline().strip() == "ready"
+        proc.send_signal(signum)
+        out, err = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+    assert proc.returncode == 130
+    assert err.strip().splitlines()[-1] == INTERRUPTED and "Traceback" not in err
+    assert not (tmp_path / "out" / "env1").exists() and os.listdir(tmp_path / "tmp") == []
 
 
 def test_progress_is_silent_without_terminal(capsys):
