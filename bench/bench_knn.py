@@ -1,4 +1,4 @@
-"""KNN filter: exact chunked neighbour search over 100,000 samples against a per-row sort.
+"""KNN filter: the exact tree search (cKDTree candidates, certified) over 100,000 samples against a per-row sort.
 
 The fast run is :func:`datlan.transfer.knn.knn_filter` on ``N`` samples of width ``F`` (the
 DANN's embedding width, ``conf/dann/default.yaml``) shaped like DANN embeddings: 3-D states

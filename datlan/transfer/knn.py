@@ -6,17 +6,20 @@ or lies on a region border, and transferring through it would be negative transf
 is ``majority`` (more than half of the k neighbours share the id; SPEC 7 default, k = 5) or
 ``unanimity`` (all k do).
 
-The neighbour search is exact and compiled. The reference rows are split into ``C`` cells
-around pivots chosen by farthest-point traversal; a query visits the cells in increasing
-triangle-inequality lower bound ``|q - p| - r`` and stops as soon as that bound passes its
-current k-th distance, and inside a cell a partial distance stops as soon as it passes it too.
-Nothing is approximated: a skipped cell or point provably holds no nearer neighbour. Ties are
-broken by the smaller reference index, so the result equals a stable sort of the distances
-(:func:`nearest_neighbours_plain`, which the tests compare with). Memory ``O(R + C)``. Time is
-``O(R C F)`` for the cells plus, per query, ``O(C log C)`` and the points of the visited cells:
-on DANN embeddings (a low-dimensional manifold of states, clustered by skill) a query visits a
-few cells, so 100,000 samples take seconds (``bench/bench_knn.py``); on structureless
-high-dimensional noise it degrades to brute force, ``O(Q R F)``.
+The neighbour search is exact. ``scipy.spatial.cKDTree`` proposes ``k + extra`` candidates
+per query; their squared distances are recomputed in one fixed order (the features summed
+left to right, :func:`squared_distances`) and the candidates sorted stably by ``(distance,
+index)``. The tree's own distances differ from those in the last digits, and it settles ties
+its own way, so a query is accepted only when the tree proves that no point it left out can
+come first: every left-out point is at tree distance at least the last candidate's, and that
+distance (squared) exceeds the recomputed k-th distance by more than any rounding of a sum of
+``F`` squares (relative ``1e-9``). Queries that fail (exact ties at the k-th distance, such as
+duplicated samples: many states are explored more than once) are asked again with four times
+the candidates, up to all ``R`` points. The result equals a stable sort of the recomputed
+distances (:func:`nearest_neighbours_plain`, which the tests compare with). Memory ``O(R + Q
+(k + extra))``; time ``O(R log R)`` to build the tree plus a tree search per query: on DANN
+embeddings (a low-dimensional manifold of states, clustered by skill) 100,000 samples take
+about a second (``bench/bench_knn.py``; docs/transfer.md, "Speed").
 
 Shapes: ``N`` samples, ``Q`` queries, ``R`` references, ``F`` feature width, ``k`` neighbours.
 """
@@ -26,10 +29,9 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from numba import njit
 
-__all__ = ["KnnConfig", "nearest_neighbours", "nearest_neighbours_plain", "neighbour_agreement", "knn_filter",
-           "keep_mask"]
+__all__ = ["KnnConfig", "nearest_neighbours", "nearest_neighbours_plain", "squared_distances", "neighbour_agreement",
+           "knn_filter", "keep_mask"]
 
 _RULES = ("majority", "unanimity")
 
@@ -44,102 +46,71 @@ class KnnConfig:
         Neighbours consulted (SPEC 7: 5).
     rule : str
         ``majority`` or ``unanimity``.
-    n_cells : int
-        Cells of the exact search's partition; 0 picks ``ceil(sqrt(N))``.
+    extra : int
+        Candidates asked of the tree beyond ``k`` (speed only, see the module docstring).
+    leafsize : int
+        ``cKDTree``'s leaf size (speed only; scipy's default).
     """
 
     k: int = 5
     rule: str = "majority"
-    n_cells: int = 0
+    extra: int = 4
+    leafsize: int = 16
 
     def __post_init__(self) -> None:
         if self.k < 1:
             raise ValueError(f"k must be >= 1, got {self.k}")
         if self.rule not in _RULES:
             raise ValueError(f"rule must be one of {_RULES}, got {self.rule!r}")
-        if self.n_cells < 0:
-            raise ValueError(f"n_cells must be >= 0 (0: ceil(sqrt(N))), got {self.n_cells}")
+        if self.extra < 0:
+            raise ValueError(f"extra must be >= 0, got {self.extra}")
+        if self.leafsize < 1:
+            raise ValueError(f"leafsize must be >= 1, got {self.leafsize}")
 
 
-@njit(cache=True)
-def _sq_distance(a, b):
-    total = 0.0
-    for f in range(a.shape[0]):
-        diff = a[f] - b[f]
+def squared_distances(query, reference, index) -> np.ndarray:
+    """``|query[i] - reference[index[i, j]]|^2`` for every pair: (Q, m) float64.
+
+    The features are summed left to right (``d += diff * diff``), one order for every pair:
+    the distances every neighbour search of this module returns and sorts by.
+
+    Parameters
+    ----------
+    query : float64 array (Q, F)
+    reference : float64 array (R, F)
+    index : int array (Q, m) of reference rows
+    """
+    total = np.zeros(index.shape)                        # (Q, m)
+    columns = np.ascontiguousarray(reference.T)          # (F, R)
+    for f in range(query.shape[1]):
+        diff = query[:, f, None] - columns[f][index]     # (Q, m)
         total += diff * diff
     return total
 
 
-@njit(cache=True)
-def _farthest_points(x, n_pivots):
-    """Rows of ``x`` chosen by farthest-point traversal from row 0: (n_pivots,) int64.
-
-    Also returns each row's nearest pivot (ties to the earlier pivot) and its squared distance.
-    """
-    n = x.shape[0]
-    pivots = np.empty(n_pivots, dtype=np.int64)
-    cell = np.zeros(n, dtype=np.int64)
-    best = np.empty(n)
-    pivots[0] = 0
-    for i in range(n):
-        best[i] = _sq_distance(x[i], x[0])
-    for c in range(1, n_pivots):
-        far = 0
-        for i in range(n):
-            if best[i] > best[far]:
-                far = i
-        pivots[c] = far
-        for i in range(n):
-            d = _sq_distance(x[i], x[far])
-            if d < best[i]:
-                best[i] = d
-                cell[i] = c
-    return pivots, cell, best
+_ROUNDING = 1e-9   # relative margin over the rounding of a sum of F squares (about F * 2^-52)
+_CHUNK = 8192      # queries recomputed at once: bounds the (chunk, m) work arrays
 
 
-@njit(cache=True)
-def _search(query, reference, members, cell_start, pivot_rows, radius, self_index, k, out_index, out_dist):
-    """Exact k nearest reference rows of each query row, visiting cells by their lower bound.
-
-    A cell with pivot ``p`` and radius ``r`` holds no point nearer to ``q`` than
-    ``|q - p| - r`` (triangle inequality); cells are visited in increasing bound and the search
-    stops when the bound exceeds the current k-th distance. Candidates are ordered by
-    ``(distance, index)``, so ties go to the smaller index, exactly as a stable sort would.
-    """
-    n_cells = pivot_rows.shape[0]
-    bound = np.empty(n_cells)
-    for i in range(query.shape[0]):
-        q = query[i]
-        best_d = out_dist[i]
-        best_i = out_index[i]
-        best_d[:] = np.inf
-        best_i[:] = np.iinfo(np.int64).max
-        for c in range(n_cells):
-            bound[c] = np.sqrt(_sq_distance(q, reference[pivot_rows[c]])) - radius[c]
-        order = np.argsort(bound)
-        for c in order:
-            if best_d[k - 1] < np.inf and bound[c] > np.sqrt(best_d[k - 1]) * (1.0 + 1e-9) + 1e-12:
-                break  # the margin covers rounding in the bound: a skipped cell is truly farther
-            for m in range(cell_start[c], cell_start[c + 1]):
-                j = members[m]
-                if j == self_index[i]:
-                    continue
-                limit = best_d[k - 1]
-                d = 0.0
-                r = reference[j]
-                for f in range(q.shape[0]):
-                    diff = q[f] - r[f]
-                    d += diff * diff
-                    if d > limit:
-                        break  # partial sums only grow: this point cannot enter
-                if d < limit or (d == limit and j < best_i[k - 1]):
-                    p = k - 1
-                    while p > 0 and (best_d[p - 1] > d or (best_d[p - 1] == d and best_i[p - 1] > j)):
-                        best_d[p] = best_d[p - 1]
-                        best_i[p] = best_i[p - 1]
-                        p -= 1
-                    best_d[p] = d
-                    best_i[p] = j
+def _certified(query, reference, tree, rows, k, m, exclude_self, out_index, out_dist):
+    """Try ``m`` candidates for the queries ``rows``; fill the certified ones, return the rest."""
+    n_ref = reference.shape[0]
+    tree_dist, cand = tree.query(query[rows], k=m)
+    tree_dist = tree_dist.reshape(len(rows), m)          # (n, m)
+    cand = cand.reshape(len(rows), m).astype(np.int64)   # (n, m)
+    exact = squared_distances(query[rows], reference, cand)
+    if exclude_self:
+        exact[cand == rows[:, None]] = np.inf            # sorts last, never among the k
+    order = np.lexsort((cand, exact), axis=-1)[:, :k]    # (n, k) by (distance, index)
+    best_i = np.take_along_axis(cand, order, axis=1)
+    best_d = np.take_along_axis(exact, order, axis=1)
+    if m >= n_ref:
+        done = np.ones(len(rows), dtype=bool)            # every point was a candidate
+    else:
+        done = tree_dist[:, -1] ** 2 > best_d[:, -1] * (1.0 + _ROUNDING)
+    out_index[rows[done]] = best_i[done]
+    out_dist[rows[done]] = best_d[done]
+    return rows[~done]
 
 
 def _check_features(x, name: str) -> np.ndarray:
@@ -149,8 +120,8 @@ def _check_features(x, name: str) -> np.ndarray:
     return x
 
 
-def nearest_neighbours(query, reference, k: int, exclude_self: bool = False,
-                       n_cells: int = 0) -> tuple[np.ndarray, np.ndarray]:
+def nearest_neighbours(query, reference, k: int, exclude_self: bool = False, extra: int = 4,
+                       leafsize: int = 16) -> tuple[np.ndarray, np.ndarray]:
     """Exact k nearest reference rows of every query row (Euclidean).
 
     Parameters
@@ -161,16 +132,20 @@ def nearest_neighbours(query, reference, k: int, exclude_self: bool = False,
         Neighbours per query; needs ``k <= R`` (``k <= R - 1`` with ``exclude_self``).
     exclude_self : bool
         ``query`` is ``reference``: a row is not its own neighbour.
-    n_cells : int
-        Cells of the reference partition; 0 picks ``ceil(sqrt(R))``.
+    extra : int
+        Candidates asked of the tree beyond ``k`` (speed only: any value gives the same result).
+    leafsize : int
+        ``cKDTree``'s leaf size (speed only).
 
     Returns
     -------
     index : int64 array (Q, k)
         Neighbour rows in increasing distance, ties to the smaller index.
     sq_distance : float64 array (Q, k)
-        Their squared distances.
+        Their squared distances (:func:`squared_distances`).
     """
+    from scipy.spatial import cKDTree  # loaded on first use: stages without a search skip it
+
     query = _check_features(query, "query")
     reference = _check_features(reference, "reference")
     if query.shape[1] != reference.shape[1]:
@@ -180,29 +155,35 @@ def nearest_neighbours(query, reference, k: int, exclude_self: bool = False,
     available = reference.shape[0] - (1 if exclude_self else 0)
     if not 1 <= k <= available:
         raise ValueError(f"k = {k} neighbours asked but only {available} candidates exist; lower k")
+    if extra < 0 or leafsize < 1:
+        raise ValueError(f"extra must be >= 0 and leafsize >= 1, got extra={extra}, leafsize={leafsize}")
     n_ref = reference.shape[0]
-    n_cells = int(np.ceil(np.sqrt(n_ref))) if n_cells <= 0 else min(int(n_cells), n_ref)
-    pivot_rows, cell, sq_to_pivot = _farthest_points(reference, n_cells)
-    members = np.argsort(cell, kind="stable").astype(np.int64)                # (R,) grouped by cell
-    cell_start = np.searchsorted(cell[members], np.arange(n_cells + 1))        # (C + 1,)
-    radius = np.zeros(n_cells)                                                 # (C,)
-    np.maximum.at(radius, cell, np.sqrt(sq_to_pivot))
-    self_index = (np.arange(query.shape[0], dtype=np.int64) if exclude_self
-                  else np.full(query.shape[0], -1, dtype=np.int64))
+    tree = cKDTree(reference, leafsize=int(leafsize), balanced_tree=True, compact_nodes=True)
     index = np.empty((query.shape[0], k), dtype=np.int64)   # (Q, k)
     sq_distance = np.empty((query.shape[0], k))             # (Q, k)
-    _search(query, reference, members, cell_start, pivot_rows, radius, self_index, k, index, sq_distance)
+    m = k + int(extra) + (1 if exclude_self else 0)
+    pending = np.arange(query.shape[0], dtype=np.int64)
+    while pending.size:
+        m = min(m, n_ref)
+        left = [_certified(query, reference, tree, pending[i:i + _CHUNK], k, m, exclude_self, index, sq_distance)
+                for i in range(0, pending.size, _CHUNK)]
+        pending = np.concatenate(left)
+        m *= 4
     return index, sq_distance
 
 
 def nearest_neighbours_plain(query, reference, k: int, exclude_self: bool = False) -> tuple[np.ndarray, np.ndarray]:
-    """Reference implementation of :func:`nearest_neighbours`: one stable sort per query row."""
+    """Reference implementation of :func:`nearest_neighbours`: every distance, one stable sort
+    per query row."""
     query = _check_features(query, "query")
     reference = _check_features(reference, "reference")
     index = np.empty((query.shape[0], k), dtype=np.int64)
     sq_distance = np.empty((query.shape[0], k))
     for i, q in enumerate(query):
-        d = ((reference - q) ** 2).sum(axis=1)
+        d = np.zeros(len(reference))
+        for f in range(reference.shape[1]):  # left to right, as squared_distances sums
+            diff = q[f] - reference[:, f]
+            d += diff * diff
         if exclude_self:
             d[i] = np.inf
         order = np.argsort(d, kind="stable")[:k]
@@ -243,7 +224,8 @@ def knn_filter(features, labels, config: KnnConfig = KnnConfig()) -> np.ndarray:
     labels = np.asarray(labels)
     if labels.shape != (features.shape[0],):
         raise ValueError(f"labels must have shape ({features.shape[0]},), got {labels.shape}")
-    index, _ = nearest_neighbours(features, features, config.k, exclude_self=True, n_cells=config.n_cells)
+    index, _ = nearest_neighbours(features, features, config.k, exclude_self=True, extra=config.extra,
+                                  leafsize=config.leafsize)
     agree = neighbour_agreement(index, labels)
     if config.rule == "majority":
         return 2 * agree > config.k

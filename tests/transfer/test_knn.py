@@ -1,4 +1,6 @@
-"""KNN filter: hand-made sets, exact agreement with a plain sort for any cell count, ties."""
+"""KNN filter: hand-made sets, exact agreement with a plain sort for any candidate count, ties."""
+
+import math
 
 import numpy as np
 import pytest
@@ -6,7 +8,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from datlan.transfer.knn import KnnConfig, keep_mask, knn_filter, nearest_neighbours, nearest_neighbours_plain
+from datlan.transfer.knn import (KnnConfig, keep_mask, knn_filter, nearest_neighbours, nearest_neighbours_plain,
+                                 squared_distances)
 
 
 def two_lines():
@@ -42,11 +45,11 @@ def test_ties_go_to_the_smaller_index():
 
 @settings(max_examples=30, deadline=None)
 @given(data=arrays(np.int8, st.tuples(st.integers(2, 40), st.integers(1, 4)), elements=st.integers(-3, 3)),
-       k=st.integers(1, 6), cells=st.integers(0, 9))
-def test_fast_agrees_with_plain_sort_on_integer_points(data, k, cells):
-    x = data.astype(float)  # integer coordinates: both distance formulas are exact, ties included
+       k=st.integers(1, 6), extra=st.integers(0, 9))
+def test_fast_agrees_with_plain_sort_on_integer_points(data, k, extra):
+    x = data.astype(float)  # integer coordinates: many exact ties and duplicates
     k = min(k, len(x) - 1)
-    fast = nearest_neighbours(x, x, k, exclude_self=True, n_cells=cells)
+    fast = nearest_neighbours(x, x, k, exclude_self=True, extra=extra)
     plain = nearest_neighbours_plain(x, x, k, exclude_self=True)
     assert np.array_equal(fast[0], plain[0])
     assert np.array_equal(fast[1], plain[1])
@@ -56,10 +59,10 @@ def test_fast_agrees_with_plain_on_random_features_across_sets():
     rng = np.random.default_rng(0)
     query, reference = rng.normal(size=(300, 8)), rng.normal(size=(500, 8))
     plain = nearest_neighbours_plain(query, reference, 4)
-    for cells in (0, 1, 7, 500):  # 1: brute force; 500: a cell per point
-        fast = nearest_neighbours(query, reference, 4, n_cells=cells)
+    for extra, leafsize in ((0, 16), (1, 1), (4, 16), (500, 64)):  # 500: every point is a candidate
+        fast = nearest_neighbours(query, reference, 4, extra=extra, leafsize=leafsize)
         assert np.array_equal(fast[0], plain[0])
-        assert np.allclose(fast[1], plain[1], rtol=1e-12, atol=0)
+        assert np.array_equal(fast[1], plain[1])  # the same sums in the same order: bit for bit
 
 
 def test_clustered_manifold_agrees_with_plain():
@@ -70,6 +73,31 @@ def test_clustered_manifold_agrees_with_plain():
     fast = nearest_neighbours(features, features, 5, exclude_self=True)
     plain = nearest_neighbours_plain(features[:300], features, 5, exclude_self=True)
     assert np.array_equal(fast[0][:300], plain[0])
+    assert np.array_equal(fast[1][:300], plain[1])
+
+
+def test_float32_embeddings_of_repeated_states_settle_ties_by_index():
+    # DANN embeddings are float32 and explored states repeat: groups of identical samples (all
+    # at distance 0 from each other, more of them than the tree's first candidates) and equal
+    # distances between groups. The answer must be the stable sort, smallest indices first.
+    rng = np.random.default_rng(2)
+    states = rng.integers(0, 6, size=(600, 2)).astype(float)  # 36 states, about 17 copies each
+    z = np.maximum(states @ rng.normal(size=(2, 8)) + rng.normal(size=8), 0.0).astype(np.float32)
+    fast = nearest_neighbours(z, z, 5, exclude_self=True, extra=1)
+    plain = nearest_neighbours_plain(z, z, 5, exclude_self=True)
+    assert (fast[1] == 0).all()  # every sample has 5 copies at distance 0
+    assert np.array_equal(fast[0], plain[0]) and np.array_equal(fast[1], plain[1])
+    same = [np.flatnonzero((states == states[i]).all(axis=1)) for i in range(3)]
+    assert [row.tolist() for row in fast[0][:3]] == [[j for j in s if j != i][:5] for i, s in enumerate(same)]
+
+
+def test_squared_distances_sum_the_features_left_to_right():
+    # squares 4, then three of 2^-52 (a quarter of 4's last digit each): left to right each one
+    # rounds away, 4.0; summed first (or exactly) they make 3/4 of a digit, which rounds up.
+    q = np.array([[2.0, 2.0 ** -26, 2.0 ** -26, 2.0 ** -26]])
+    d = squared_distances(q, np.zeros((1, 4)), np.array([[0]]))[0, 0]
+    assert d == 4.0 and math.fsum(q[0] ** 2) == 4.0 + 2.0 ** -50
+    assert nearest_neighbours_plain(q, np.zeros((1, 4)), 1)[1][0, 0] == d
 
 
 def test_duplicates_are_neighbours_at_distance_zero_but_never_themselves():
