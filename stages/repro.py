@@ -12,6 +12,7 @@ rewritten when the profile changes.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import logging
 import os
 import subprocess
@@ -21,7 +22,7 @@ from pathlib import Path
 
 from datlan.config import ConfigError
 from datlan.io import write_text
-from stages._common import available, compose
+from stages._common import INTERRUPTED, available, compose
 
 __all__ = ["PARAMS_FILE", "set_profile", "check_configs", "main"]
 
@@ -74,10 +75,21 @@ def main(argv: list[str] | None = None) -> int:
     # The stages run `python` from PATH: make it this interpreter's environment.
     env = dict(os.environ, PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}")
     start = time.perf_counter()
-    code = subprocess.call([sys.executable, "-m", "dvc", "repro", *dvc_args], env=env)
+    child = subprocess.Popen([sys.executable, "-m", "dvc", "repro", *dvc_args], env=env)
+    try:
+        code = child.wait()
+    except KeyboardInterrupt:  # DVC and its stage got the SIGINT too: wait for them, then one line
+        with contextlib.suppress(KeyboardInterrupt):
+            child.wait()
+        print(INTERRUPTED, file=sys.stderr)
+        return 130
     log.info("dvc repro (profile %s) exited with %d after %.0f s", args.profile, code, time.perf_counter() - start)
     return code
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    try:
+        sys.exit(main())
+    except KeyboardInterrupt:
+        print(INTERRUPTED, file=sys.stderr)
+        sys.exit(130)

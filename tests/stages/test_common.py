@@ -310,3 +310,53 @@ def test_log_run_is_one_line(caplog):
     with caplog.at_level(logging.INFO, logger="stages.demo"):
         _stage().log_run("S3", "gsl", 4, mean_return=912.25, steps=88)
     assert [r.getMessage() for r in caplog.records] == ["S3 gsl seed=4 mean_return=912.25 steps=88"]
+
+
+# -- early checks: memory, a writable output folder, free space ---------------------------------
+
+
+def _explore_stage(repo: Path, *overrides: str) -> Stage:
+    cfg = compose(["env=env1", "profile=smoke", *overrides], reads=())
+    return Stage(name="explore", cfg=cfg, log=logging.getLogger("stages.explore"), repo=repo)
+
+
+@pytest.mark.parametrize(("override", "key"), [("env.max_steps=1000000000000", "env.max_steps"),
+                                               ("profile.n_episodes=1000000000000", "profile.n_episodes")])
+def test_preflight_refuses_arrays_larger_than_memory(tmp_path, override, key):
+    with pytest.raises(OutputError, match=rf"config key '{key}' is too large: its arrays need [\d.]+ TiB, more than "
+                                          r"this machine's 24.0 GiB"):
+        preflight(_explore_stage(tmp_path, override.replace("env.max_steps", "profile.env_overrides.fourroom.max_steps")
+                                 if key == "env.max_steps" else override), memory=24 * 2**30)
+
+
+def test_preflight_refuses_a_folder_it_cannot_write(tmp_path, monkeypatch):
+    stage = _explore_stage(tmp_path)
+    preflight(stage)  # fine as it is
+    real = __import__("tempfile").mkstemp
+
+    def read_only(*args, dir=None, **kwargs):
+        if Path(dir) == tmp_path / "data" / "explore":
+            raise OSError(30, "Read-only file system")
+        return real(*args, dir=dir, **kwargs)
+
+    monkeypatch.setattr("tempfile.mkstemp", read_only)
+    with pytest.raises(OutputError, match=rf"cannot write the output folder {tmp_path}/data/explore \(Read-only file"):
+        preflight(stage)
+
+
+def test_preflight_refuses_when_free_space_is_short(tmp_path, monkeypatch):
+    stage = _explore_stage(tmp_path)
+    previous = tmp_path / "data" / "explore" / "env1"
+    previous.mkdir(parents=True)
+    (previous / "big").write_bytes(b"x" * 2**20)
+    import shutil as _shutil
+
+    usage = _shutil.disk_usage(tmp_path)
+    monkeypatch.setattr(_shutil, "disk_usage", lambda p: usage._replace(free=10 * 2**20))
+    with pytest.raises(OutputError, match=rf"not enough free space for {previous}: about 64.0 MiB needed, 10.0 MiB free"):
+        preflight(stage)
+    monkeypatch.setattr(_shutil, "disk_usage", lambda p: usage._replace(free=100 * 2**20))
+    preflight(stage)
+    with pytest.raises(OutputError, match=r"about 200.0 MiB needed"):  # twice the previous output, when larger
+        (previous / "big").write_bytes(b"x" * 100 * 2**20)
+        preflight(stage)
