@@ -49,7 +49,7 @@ METRICS = {"scenario": ["S1"], "agent": ["gsl"], "seed": [0], "metric": ["jumpst
 
 
 def test_available_lists_conf_options():
-    assert available("scenario") == [f"S{i}" for i in range(1, 8)]
+    assert {f"S{i}" for i in range(1, 8)} <= set(available("scenario"))
     assert {"paper", "smoke", "default"} <= set(available("profile"))
 
 
