@@ -5,7 +5,9 @@
 Reads
     ``curves.parquet`` and ``evaluation.parquet`` of ``<paths.target>/<scenario>/`` (DATL_AN)
     and of ``<paths.baselines>/<target env>/`` (SARSA, GSL, SCL: labelled with this scenario
-    here, since the baseline runs are shared), conf/metrics/.
+    here, since the baseline runs are shared), conf/metrics/, the scenario's target env (what
+    success is there: in Four Room the optimal mean path by breadth-first search over the
+    learning starts and over the evaluation starts, docs/metrics.md "Learned runs").
 Writes ``<paths.metrics>/<scenario>/``
     ``metrics.parquet`` (schema ``metrics``): one row per (agent, seed, metric), SPEC 8;
     ``curves.parquet`` and ``evaluation.parquet``: the inputs, labelled with the scenario, so
@@ -16,11 +18,29 @@ from __future__ import annotations
 
 import pandas as pd
 
+from datlan.envs import World, make_env
 from datlan.io import read_frame, write_table
-from datlan.metrics import metrics_long, per_seed_metrics
+from datlan.metrics import STEPS, VICTORY, SuccessTarget, metrics_long, per_seed_metrics
 from stages._common import CURVES, EVALUATION, METRICS, Stage, stage_main
 
-__all__ = ["run", "main", "scenario_tables"]
+__all__ = ["run", "main", "scenario_tables", "success_target"]
+
+
+def success_target(world: World) -> SuccessTarget:
+    """What a successful final level is in ``world``: a short path (Four Room) or a victory (Combat).
+
+    Learning episodes start uniformly over ``world.start_states``, greedy evaluation from
+    ``world.eval_starts``, so each has its own optimal mean path.
+    """
+    if not world.discrete:
+        return SuccessTarget(VICTORY)
+    from datlan.envs.planning import optimal_mean_steps
+
+    return SuccessTarget(
+        STEPS,
+        optimal_steps=optimal_mean_steps(world, world.start_states),
+        optimal_eval_steps=optimal_mean_steps(world, world.eval_starts),
+    )
 
 
 def scenario_tables(stage: Stage) -> tuple[pd.DataFrame, pd.DataFrame]:
@@ -45,9 +65,11 @@ def scenario_tables(stage: Stage) -> tuple[pd.DataFrame, pd.DataFrame]:
 
 def run(stage: Stage) -> None:
     curves, evaluation = scenario_tables(stage)
-    per_seed = per_seed_metrics(curves, evaluation, stage.cfg.metrics)
+    target = make_env(stage.scenario.target)
+    per_seed = per_seed_metrics(curves, evaluation, stage.cfg.metrics, {target.name: success_target(target)})
     for row in per_seed.itertuples(index=False):
-        stage.log_run(row.scenario, row.agent, row.seed, interactions=float(row.interactions),
+        stage.log_run(row.scenario, row.agent, row.seed, learned=float(row.learned),
+                      interactions=float(row.interactions), total_interactions=float(row.total_interactions),
                       asymptotic_performance=float(row.asymptotic_performance), jumpstart=float(row.jumpstart))
     metadata = stage.metadata(scenario=stage.scenario.name)
     with stage.output(f"{stage.cfg.paths.metrics}/{stage.scenario.name}") as out:

@@ -14,18 +14,21 @@ agents:
   datlan_tf: {label: DATL_AN-TF, color: "tab:red"}
 
 # Which scenarios, agents and measures each table shows (paper Tables 1-3; SPEC 4: the tables'
-# DATL_AN is DATL_AN-MF). total_interactions is ours only (SPEC 8: "also report total steps").
+# DATL_AN is DATL_AN-MF). return/steps are the measure metrics.performance names; return_other and
+# steps_other the other one (final window or greedy), shown beside it. learned: "learned in k/n
+# seeds" (docs/metrics.md, "Learned runs"); interactions to convergence exist for learned runs only.
+# total_interactions is ours only (SPEC 8: "also report total steps").
 tables:
   table1:
-    title: "Table 1: Four Room (S1-S4), greedy Return and Steps, interactions to convergence"
+    title: "Table 1: Four Room (S1-S4), Return and Steps, learned runs, interactions to convergence"
     scenarios: [S1, S2, S3, S4]
     agents: [datlan_mf, gsl, sarsa]
-    measures: [return, steps, interactions, total_interactions]
+    measures: [return, steps, return_other, steps_other, learned, learned_greedy, interactions, total_interactions]
   table2:
-    title: "Table 2: combat (S5-S7), greedy Return and Steps, interactions to convergence"
+    title: "Table 2: combat (S5-S7), Return and Steps, learned runs, interactions to convergence"
     scenarios: [S5, S6, S7]
     agents: [datlan_mf, gsl, scl, sarsa]
-    measures: [return, steps, interactions, total_interactions]
+    measures: [return, steps, return_other, steps_other, victory_rate, learned, interactions, total_interactions]
   table3:
     title: "Table 3: Taylor & Stone transfer metrics of DATL_AN-MF against GSL"
     scenarios: [S1, S2, S3, S4, S5, S6, S7]
@@ -37,7 +40,8 @@ tables:
 # positive (the value is > 0), reached (every seed reaches the threshold).
 claims:
   # Section 5: skills (GSL, DATL_AN) need fewer experiences than SARSA, and "DATL_AN agent needs
-  # less interaction with the environment since it benefits TL".
+  # less interaction with the environment since it benefits TL". Interactions claims compare
+  # every run, one that did not learn ranked as needing more than any that did (docs/metrics.md).
   - {table: table1, measure: interactions, kind: chain, relation: "<", agents: [datlan_mf, gsl, sarsa]}
   # Section 5: "DATL_AN agent outperforms GSL ... in terms of mentioned metrics"; Table 1 orders
   # Return and Steps DATL_AN, GSL, SARSA in every scenario.

@@ -5,10 +5,24 @@ Glossary (paper section 5, Tables 1-3):
 - ``convergence_episode``, ``interactions_to_convergence``: the tables' "# Interactions".
 - ``jumpstart``, ``asymptotic_performance``, ``transfer_ratio``, ``time_to_threshold``: Table 3.
 - ``per_seed_metrics``, ``summarize``: the whole of SPEC 8 from the pipeline's tables.
+- ``SuccessTarget``, ``learned_by_steps``, ``learned_by_victory``: whether a run learned;
+  ``censor``, ``censored_superiority``, ``censored_rank_test``: interactions where some runs
+  did not (docs/metrics.md, "Learned runs").
 """
 
-from datlan.metrics.config import MetricsConfig
+from datlan.metrics.config import PERFORMANCE_MEASURES, MetricsConfig
 from datlan.metrics.intervals import SeedSummary, bootstrap_interval, t_interval
+from datlan.metrics.learned import (
+    STEPS,
+    VICTORY,
+    SuccessTarget,
+    censor,
+    censored_rank_test,
+    censored_superiority,
+    learned_by_steps,
+    learned_by_victory,
+    victory_rate,
+)
 from datlan.metrics.learning import (
     convergence_episode,
     final_level,
@@ -28,6 +42,7 @@ from datlan.metrics.summary import (
     metrics_wide,
     per_seed_metrics,
     summarize,
+    with_performance,
 )
 from datlan.metrics.transfer import (
     ThresholdTime,
@@ -41,6 +56,16 @@ from datlan.metrics.transfer import (
 
 __all__ = [
     "MetricsConfig",
+    "PERFORMANCE_MEASURES",
+    "STEPS",
+    "VICTORY",
+    "SuccessTarget",
+    "learned_by_steps",
+    "learned_by_victory",
+    "victory_rate",
+    "censor",
+    "censored_superiority",
+    "censored_rank_test",
     "SeedSummary",
     "t_interval",
     "bootstrap_interval",
@@ -61,6 +86,7 @@ __all__ = [
     "curve_batch",
     "greedy_performance",
     "per_seed_metrics",
+    "with_performance",
     "summarize",
     "interaction_shares",
     "learning_curve_bands",

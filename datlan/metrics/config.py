@@ -11,7 +11,10 @@ from collections.abc import Mapping
 from dataclasses import dataclass, fields
 from typing import Any
 
-__all__ = ["MetricsConfig"]
+__all__ = ["MetricsConfig", "PERFORMANCE_MEASURES"]
+
+#: Where the tables' Return and Steps come from: the last learning episodes, or greedy evaluation.
+PERFORMANCE_MEASURES = ("final_window", "greedy")
 
 
 @dataclass(frozen=True)
@@ -45,6 +48,16 @@ class MetricsConfig:
         The agent without transfer that transfer is measured against (the paper: GSL).
     reference_agent : str
         The agent whose interactions are 100% in the sample-efficiency shares (SPEC 9: SARSA).
+    performance : str
+        Which measure is the tables' Return and Steps: ``"final_window"`` (mean over the last
+        ``final_window`` learning episodes) or ``"greedy"`` (mean over the greedy evaluation
+        episodes); the other is shown beside it (docs/metrics.md, "Return and Steps").
+    learned_factor : float
+        Four Room: a run has learned when its final-window mean steps are at most this many times
+        the optimal mean path (docs/metrics.md, "Learned runs").
+    victory_level : float
+        Combat: a run has learned when at least this share of its final-window episodes are
+        victories.
     """
 
     convergence_window: int = 20
@@ -59,6 +72,9 @@ class MetricsConfig:
     transfer_agents: tuple[str, ...] = ("datlan_mf", "datlan_tf")
     baseline_agent: str = "gsl"
     reference_agent: str = "sarsa"
+    performance: str = "final_window"
+    learned_factor: float = 3.0
+    victory_level: float = 0.95
 
     def __post_init__(self) -> None:
         for name in ("convergence_window", "final_window", "threshold_window", "bootstrap_resamples"):
@@ -75,6 +91,16 @@ class MetricsConfig:
             raise ValueError(f"metrics.confidence must be in (0, 1), got {self.confidence}")
         if self.interval not in ("t", "bootstrap"):
             raise ValueError(f"metrics.interval must be 't' or 'bootstrap', got {self.interval!r}")
+        if self.performance not in PERFORMANCE_MEASURES:
+            raise ValueError(
+                f"metrics.performance must be one of {PERFORMANCE_MEASURES}, got {self.performance!r}"
+            )
+        if not self.learned_factor >= 1.0:
+            raise ValueError(
+                f"metrics.learned_factor must be >= 1 (a multiple of the optimal path), got {self.learned_factor}"
+            )
+        if not 0.0 < self.victory_level <= 1.0:
+            raise ValueError(f"metrics.victory_level must be in (0, 1], got {self.victory_level}")
         object.__setattr__(self, "transfer_agents", tuple(self.transfer_agents))
 
     def check_run_length(self, n_episodes: int, where: str) -> None:

@@ -14,6 +14,7 @@ episodes; they are sorted by ``episode`` and numbered 1..E by position.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import NamedTuple
 
 import numpy as np
@@ -21,7 +22,13 @@ import pandas as pd
 
 from datlan.metrics.config import MetricsConfig
 from datlan.metrics.intervals import bootstrap_interval, t_interval
-from datlan.metrics.learning import convergence_episode, interactions_to_convergence, total_interactions
+from datlan.metrics.learned import STEPS, SuccessTarget, learned_by_steps, learned_by_victory, victory_rate
+from datlan.metrics.learning import (
+    convergence_episode,
+    final_level,
+    interactions_to_convergence,
+    total_interactions,
+)
 from datlan.metrics.transfer import asymptotic_performance, jumpstart, time_to_threshold, transfer_ratio
 from datlan.rng import make_rng
 
@@ -33,6 +40,7 @@ __all__ = [
     "curve_batch",
     "greedy_performance",
     "per_seed_metrics",
+    "with_performance",
     "summarize",
     "interaction_shares",
     "learning_curve_bands",
@@ -47,6 +55,14 @@ EVALUATION_COLUMNS = ("scenario", "agent", "seed", "start", "return", "steps")
 METRIC_COLUMNS = (
     "return",
     "steps",
+    "final_return",
+    "final_steps",
+    "greedy_return",
+    "greedy_steps",
+    "learned",
+    "learned_greedy",
+    "victory_rate",
+    "optimal_steps",
     "convergence_episode",
     "interactions",
     "total_interactions",
@@ -64,12 +80,16 @@ class CurveBatch(NamedTuple):
     ----------
     seeds : array (B,) of int
     returns, steps, interactions : array (B, E) of float
+    success : array (B, E) of float, or None
+        1.0 for an episode that ended in success (a Combat victory), 0.0 otherwise; None when the
+        curves carry no ``success`` column.
     """
 
     seeds: np.ndarray
     returns: np.ndarray
     steps: np.ndarray
     interactions: np.ndarray
+    success: np.ndarray | None = None
 
 
 def _require(frame: pd.DataFrame, columns: tuple[str, ...], what: str) -> None:
@@ -101,7 +121,9 @@ def curve_batch(curves: pd.DataFrame, scenario: str, agent: str) -> CurveBatch:
     def column(name: str) -> np.ndarray:
         return rows[name].to_numpy(dtype=np.float64).reshape(shape)  # (B, E)
 
-    return CurveBatch(seeds=seeds, returns=column("return"), steps=column("steps"), interactions=column("interactions"))
+    success = column("success") if "success" in rows.columns else None
+    return CurveBatch(seeds=seeds, returns=column("return"), steps=column("steps"), interactions=column("interactions"),
+                      success=success)
 
 
 def greedy_performance(evaluation: pd.DataFrame) -> pd.DataFrame:
@@ -110,20 +132,41 @@ def greedy_performance(evaluation: pd.DataFrame) -> pd.DataFrame:
     Returns
     -------
     DataFrame
-        Columns ``scenario, agent, seed, return, steps``.
+        Columns ``scenario, agent, seed, return, steps``, and ``success`` (the share of successful
+        episodes) when the table has a ``success`` column.
     """
     _require(evaluation, EVALUATION_COLUMNS, "the evaluation table")
-    grouped = evaluation.groupby(["scenario", "agent", "seed"], sort=True)[["return", "steps"]].mean()
+    values = ["return", "steps"] + (["success"] if "success" in evaluation.columns else [])
+    frame = evaluation[["scenario", "agent", "seed", *values]].astype({v: np.float64 for v in values})
+    grouped = frame.groupby(["scenario", "agent", "seed"], sort=True)[values].mean()
     return grouped.reset_index()
 
 
-def per_seed_metrics(curves: pd.DataFrame, evaluation: pd.DataFrame, config: MetricsConfig) -> pd.DataFrame:
-    """Every SPEC 8 metric for every (scenario, agent, seed).
+def per_seed_metrics(
+    curves: pd.DataFrame,
+    evaluation: pd.DataFrame,
+    config: MetricsConfig,
+    targets: Mapping[str, SuccessTarget] | None = None,
+) -> pd.DataFrame:
+    """Every SPEC 8 metric for every (scenario, agent, seed), and whether the run learned.
+
+    ``final_return``/``final_steps`` are means over the last ``config.final_window`` learning
+    episodes, ``greedy_return``/``greedy_steps`` over the greedy evaluation episodes; ``return``
+    and ``steps`` are the ones ``config.performance`` names. ``learned`` (1.0 or 0.0) judges the
+    final window against ``targets[env]`` (docs/metrics.md, "Learned runs"), ``learned_greedy``
+    the greedy evaluation; both are NaN where the env has no target, or, for a victory target,
+    where the table has no ``success`` column. ``convergence_episode`` and ``interactions``
+    (to convergence) are NaN for every run that did not learn (or whose status is unknown).
 
     Transfer metrics (jumpstart, transfer ratio, time to threshold) are computed for
     ``config.transfer_agents`` against ``config.baseline_agent`` of the same scenario and are
     NaN for other agents or when the baseline is missing. ``time_to_threshold`` is NaN with
     ``threshold_reached`` False when a run never reaches the threshold.
+
+    Parameters
+    ----------
+    targets : mapping of env name to SuccessTarget, optional
+        What success is in each world (:class:`datlan.metrics.learned.SuccessTarget`).
 
     Returns
     -------
@@ -132,6 +175,7 @@ def per_seed_metrics(curves: pd.DataFrame, evaluation: pd.DataFrame, config: Met
         ``threshold_reached`` (bool); rows sorted by scenario, agent, seed.
     """
     _require(curves, CURVE_COLUMNS, "the learning-curve table")
+    targets = dict(targets or {})
     greedy = greedy_performance(evaluation).set_index(["scenario", "agent", "seed"])
     frames = []
     for scenario in sorted(curves["scenario"].unique()):
@@ -143,28 +187,33 @@ def per_seed_metrics(curves: pd.DataFrame, evaluation: pd.DataFrame, config: Met
             batch = batches[agent]
             config.check_run_length(batch.returns.shape[1], f"{scenario}/{agent}")
             n_seeds = batch.seeds.size
-            frame = pd.DataFrame(
-                {
-                    "scenario": scenario,
-                    "env": in_scenario.loc[in_scenario["agent"] == agent, "env"].iloc[0],
-                    "agent": agent,
-                    "seed": batch.seeds.astype(np.int64),
-                }
-            )
+            env = in_scenario.loc[in_scenario["agent"] == agent, "env"].iloc[0]
+            frame = pd.DataFrame({"scenario": scenario, "env": env, "agent": agent, "seed": batch.seeds.astype(np.int64)})
             keys = pd.MultiIndex.from_arrays([[scenario] * n_seeds, [agent] * n_seeds, batch.seeds])
             found = greedy.reindex(keys)
-            frame["return"] = found["return"].to_numpy(dtype=np.float64)
-            frame["steps"] = found["steps"].to_numpy(dtype=np.float64)
-            frame["convergence_episode"] = convergence_episode(
+            frame["final_return"] = final_level(batch.returns, config.final_window)
+            frame["final_steps"] = final_level(batch.steps, config.final_window)
+            frame["greedy_return"] = found["return"].to_numpy(dtype=np.float64)
+            frame["greedy_steps"] = found["steps"].to_numpy(dtype=np.float64)
+            prefix = "final" if config.performance == "final_window" else "greedy"
+            frame["return"] = frame[f"{prefix}_return"]
+            frame["steps"] = frame[f"{prefix}_steps"]
+            status = _learned(batch, found, targets.get(env), config)
+            for name, values in status.items():
+                frame[name] = values
+            learned = frame["learned"].to_numpy() == 1.0
+            episode = convergence_episode(
                 batch.steps, config.convergence_window, config.convergence_tolerance, config.final_window
             )
-            frame["interactions"] = interactions_to_convergence(
+            reached = interactions_to_convergence(
                 batch.steps,
                 batch.interactions,
                 config.convergence_window,
                 config.convergence_tolerance,
                 config.final_window,
             )
+            frame["convergence_episode"] = np.where(learned, episode, np.nan)
+            frame["interactions"] = np.where(learned, reached, np.nan)
             frame["total_interactions"] = total_interactions(batch.interactions)
             frame["asymptotic_performance"] = asymptotic_performance(batch.returns, config.final_window)
             transfer = _transfer_metrics(batch, baseline, config) if agent in config.transfer_agents else None
@@ -176,6 +225,45 @@ def per_seed_metrics(curves: pd.DataFrame, evaluation: pd.DataFrame, config: Met
     if not frames:
         return pd.DataFrame(columns=columns)
     return pd.concat(frames, ignore_index=True)[columns]
+
+
+def with_performance(per_seed: pd.DataFrame, performance: str) -> pd.DataFrame:
+    """A copy whose ``return`` and ``steps`` are the ``performance`` measure (``final_window`` or ``greedy``).
+
+    :func:`per_seed_metrics` fills them from its config; the report applies its own
+    ``metrics.performance`` with this, so that the tables' labels and numbers always agree.
+    """
+    prefixes = {"final_window": "final", "greedy": "greedy"}
+    if performance not in prefixes:
+        raise ValueError(f"performance must be one of {sorted(prefixes)}, got {performance!r}")
+    out = per_seed.copy()
+    out["return"] = out[f"{prefixes[performance]}_return"]
+    out["steps"] = out[f"{prefixes[performance]}_steps"]
+    return out
+
+
+def _learned(
+    batch: CurveBatch, greedy: pd.DataFrame, target: SuccessTarget | None, config: MetricsConfig
+) -> dict[str, np.ndarray]:
+    """``learned``, ``learned_greedy``, ``victory_rate``, ``optimal_steps`` of one (scenario, agent)."""
+    n_seeds = batch.seeds.size
+    nan = np.full(n_seeds, np.nan)
+    out = {"learned": nan, "learned_greedy": nan, "victory_rate": nan, "optimal_steps": nan}
+    if target is None:
+        return out
+    if target.kind == STEPS:
+        final = learned_by_steps(batch.steps, target.optimal_steps, config.learned_factor, config.final_window)
+        steps = greedy["steps"].to_numpy(dtype=np.float64)
+        greedy_ok = np.where(np.isnan(steps), np.nan, steps <= config.learned_factor * target.optimal_eval_steps)
+        return {**out, "learned": final.astype(np.float64), "learned_greedy": greedy_ok.astype(np.float64),
+                "optimal_steps": np.full(n_seeds, target.optimal_steps)}
+    if batch.success is not None:
+        out["victory_rate"] = victory_rate(batch.success, config.final_window)
+        out["learned"] = learned_by_victory(batch.success, config.victory_level, config.final_window).astype(np.float64)
+    if "success" in greedy.columns:
+        rate = greedy["success"].to_numpy(dtype=np.float64)
+        out["learned_greedy"] = np.where(np.isnan(rate), np.nan, rate >= config.victory_level).astype(np.float64)
+    return out
 
 
 def _transfer_metrics(batch: CurveBatch, baseline: CurveBatch | None, config: MetricsConfig) -> dict | None:
@@ -248,22 +336,37 @@ def summarize(per_seed: pd.DataFrame, config: MetricsConfig, seed: int = 0) -> p
 def interaction_shares(summary: pd.DataFrame, config: MetricsConfig) -> pd.DataFrame:
     """Interactions to convergence as a percentage of the reference agent's (SPEC 9: SARSA).
 
+    Means are over the runs that learned (interactions to convergence exist only for them); the
+    counts say how many did.
+
     Returns
     -------
     DataFrame
-        Columns ``scenario, agent, share`` for every agent other than the reference in a
-        scenario that has the reference; ``share = 100 * mean(agent) / mean(reference)``.
+        Columns ``scenario, agent, share, n_learned, n_seeds, reference_learned,
+        reference_seeds`` for every agent other than the reference in a scenario that has the
+        reference; ``share = 100 * mean(agent) / mean(reference)`` (NaN when either has no
+        learned run).
     """
     interactions = summary[summary["metric"] == "interactions"]
+    columns = ["scenario", "agent", "share", "n_learned", "n_seeds", "reference_learned", "reference_seeds"]
     rows = []
     for scenario, group in interactions.groupby("scenario", sort=True):
-        reference = group.loc[group["agent"] == config.reference_agent, "mean"]
+        reference = group[group["agent"] == config.reference_agent]
         if reference.empty:
             continue
-        for agent, value in zip(group["agent"], group["mean"], strict=True):
-            if agent != config.reference_agent:
-                rows.append({"scenario": scenario, "agent": agent, "share": 100.0 * value / float(reference.iloc[0])})
-    return pd.DataFrame(rows, columns=["scenario", "agent", "share"])
+        ref = reference.iloc[0]
+        for record in group.to_dict("records"):
+            if record["agent"] != config.reference_agent:
+                rows.append({
+                    "scenario": scenario,
+                    "agent": record["agent"],
+                    "share": 100.0 * record["mean"] / float(ref["mean"]),
+                    "n_learned": int(record["n_valid"]),
+                    "n_seeds": int(record["n_seeds"]),
+                    "reference_learned": int(ref["n_valid"]),
+                    "reference_seeds": int(ref["n_seeds"]),
+                })
+    return pd.DataFrame(rows, columns=columns)
 
 
 def learning_curve_bands(curves: pd.DataFrame, confidence: float) -> pd.DataFrame:

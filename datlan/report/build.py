@@ -18,7 +18,14 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
-from datlan.metrics import MetricsConfig, interaction_shares, learning_curve_bands, metrics_json, summarize
+from datlan.metrics import (
+    MetricsConfig,
+    interaction_shares,
+    learning_curve_bands,
+    metrics_json,
+    summarize,
+    with_performance,
+)
 from datlan.plots import (
     RegionMap,
     RegionScatter,
@@ -128,17 +135,24 @@ def dvc_curves(bands: pd.DataFrame) -> dict[str, pd.DataFrame]:
     return out
 
 
+def _learned_count(learned: int, seeds: int) -> str:
+    return f"{learned}/{seeds}" if seeds else "—"
+
+
 def _share_display(
-    frame: pd.DataFrame, agents: Sequence[str], config: ReportConfig
+    frame: pd.DataFrame, agents: Sequence[str], config: ReportConfig, reference: str
 ) -> tuple[list[str], list[list[str]]]:
-    header = ["Scenario"]
+    header = ["Scenario", f"{config.label(reference)} learned"]
     for agent in agents:
-        header += [f"{config.label(agent)} (ours, %)", f"{config.label(agent)} (paper, %)"]
+        header += [f"{config.label(agent)} (ours, %)", f"{config.label(agent)} learned",
+                   f"{config.label(agent)} (paper, %)"]
     rows = []
     for record in frame.to_dict("records"):
-        row = [record["scenario"]]
+        row = [record["scenario"], _learned_count(record["reference_learned"], record["reference_seeds"])]
         for agent in agents:
-            row += [format_number(record[f"{agent}_share"]), format_number(record[f"{agent}_paper_share"])]
+            row += [format_number(record[f"{agent}_share"]),
+                    _learned_count(record[f"{agent}_learned"], record[f"{agent}_seeds"]),
+                    format_number(record[f"{agent}_paper_share"])]
         rows.append(row)
     return header, rows
 
@@ -172,10 +186,11 @@ def build_report(
     -------
     Report
     """
+    per_seed = with_performance(per_seed, metrics_config.performance)
     summary = summarize(per_seed, metrics_config)
     bands = learning_curve_bands(curves, metrics_config.confidence)
     shares = interaction_shares(summary, metrics_config)
-    tables = {key: comparison_table(key, summary, per_seed, config) for key in config.tables}
+    tables = {key: comparison_table(key, summary, per_seed, config, metrics_config.performance) for key in config.tables}
     figure_settings = config.figures
     size, dpi = figure_settings.panel_size, figure_settings.dpi
 
@@ -191,7 +206,7 @@ def build_report(
     share_scenarios = tuple(config.paper.interaction_shares)
     share_agents = tuple(dict.fromkeys(a for s in config.paper.interaction_shares.values() for a in s))
     share_frame = share_table(shares, config, share_scenarios, share_agents)
-    share_header, share_rows = _share_display(share_frame, share_agents, config)
+    share_header, share_rows = _share_display(share_frame, share_agents, config, metrics_config.reference_agent)
     stem = f"{config.table_dir}/interaction_shares"
     texts[f"{stem}.md"] = markdown_table(share_header, share_rows)
     texts[f"{stem}.csv"] = share_frame.to_csv(index=False, lineterminator="\n")

@@ -5,6 +5,14 @@ A claim is judged on means over seeds ("holds"), and separately on the seeds' sp
 t-test, or, for ``positive``, a one-sample t-test). Non-strict relations (``>=``) hold on ties
 but their significance tests the strict direction. A claim is ``n/a`` when a needed value is
 missing (an agent not run, a paper cell not printed, fewer than two seeds for a test).
+
+Interactions to convergence exist only for runs that learned (:data:`CENSORED_BY`). A claim on
+them compares every run, a run that did not learn counting as needing more interactions than
+any run that learned (censored, ranked last): it holds when, for each compared pair, a run of
+the claimed winner needs fewer interactions than a run of the other with probability above 1/2
+(ties count half; :func:`datlan.metrics.censored_superiority`), and it is significant when a
+one-sided Mann-Whitney test on those ranks (Gehan's test for this censoring) is below the level.
+Runs whose learned status is unknown are left out; with none known the claim is ``n/a``.
 """
 
 from __future__ import annotations
@@ -18,12 +26,15 @@ import numpy as np
 import pandas as pd
 from scipy import stats
 
+from datlan.metrics.learned import censor, censored_rank_test, censored_superiority
 from datlan.report.config import ClaimSpec, ReportConfig
 
-__all__ = ["ClaimResult", "claim_text", "evaluate_claim", "HOLDS", "FAILS", "UNKNOWN"]
+__all__ = ["ClaimResult", "claim_text", "evaluate_claim", "HOLDS", "FAILS", "UNKNOWN", "CENSORED_BY"]
 
 HOLDS, FAILS, UNKNOWN = "yes", "no", "n/a"
 _COMPARE = {"<": operator.lt, "<=": operator.le, ">": operator.gt, ">=": operator.ge}
+#: Measures defined only for learned runs -> the per-seed column that says whether a run learned.
+CENSORED_BY = {"interactions": "learned", "convergence_episode": "learned"}
 
 
 @dataclass(frozen=True)
@@ -74,6 +85,17 @@ def _welch(a: np.ndarray, b: np.ndarray, relation: str, level: float) -> str:
     return HOLDS if p < level else FAILS
 
 
+def _censored(a: np.ndarray, b: np.ndarray, relation: str, level: float) -> tuple[str, str]:
+    """(holds, significant) of ``a relation b`` on censored samples (+inf = did not learn)."""
+    if a.size == 0 or b.size == 0:
+        return UNKNOWN, UNKNOWN
+    superiority = censored_superiority(a, b)  # P(a < b) + P(a = b) / 2
+    holds = HOLDS if _COMPARE[relation](0.5, superiority) else FAILS
+    p = censored_rank_test(a, b, "less" if relation.startswith("<") else "greater")
+    significant = UNKNOWN if math.isnan(p) else (HOLDS if p < level else FAILS)
+    return holds, significant
+
+
 def evaluate_claim(
     spec: ClaimSpec, scenario: str, summary: pd.DataFrame, per_seed: pd.DataFrame, config: ReportConfig
 ) -> ClaimResult:
@@ -98,7 +120,20 @@ def evaluate_claim(
         return seeds.loc[seeds["agent"] == agent, spec.measure].to_numpy(dtype=np.float64)
 
     table_agent = config.tables[spec.table].agents[0]
-    if spec.kind in ("chain", "best"):
+    if spec.kind in ("chain", "best") and spec.measure in CENSORED_BY:
+        paper = {a: config.paper.value(spec.table, scenario, spec.measure, a)[0] for a in spec.agents}
+        paper_holds = _ordered(paper, spec)
+        status = CENSORED_BY[spec.measure]
+
+        def censored(agent: str) -> np.ndarray:
+            rows = seeds[seeds["agent"] == agent]
+            return censor(rows[spec.measure].to_numpy(dtype=np.float64), rows[status].to_numpy(dtype=np.float64))
+
+        pairs = [_censored(censored(a), censored(b), spec.relation, config.significance_level) for a, b in _pairs(spec)]
+        holds = [h for h, _ in pairs]
+        ours = UNKNOWN if UNKNOWN in holds else (HOLDS if all(h == HOLDS for h in holds) else FAILS)
+        tests = [t for _, t in pairs]
+    elif spec.kind in ("chain", "best"):
         paper = {a: config.paper.value(spec.table, scenario, spec.measure, a)[0] for a in spec.agents}
         paper_holds = _ordered(paper, spec)
         ours = _ordered(means, spec)

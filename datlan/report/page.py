@@ -150,7 +150,11 @@ def report_page(
     lines += [
         "A claim holds when this run's means over seeds are ordered as the paper claims; it is significant when, "
         f"in addition, every compared pair differs in the claimed direction by a one-sided Welch t-test at level "
-        f"{significance_level:g} (a one-sample t-test against 0 for \"> 0\").",
+        f"{significance_level:g} (a one-sample t-test against 0 for \"> 0\"). Claims on interactions to "
+        "convergence compare every run instead, a run that did not learn ranked as needing more interactions than "
+        "any run that did: such a claim holds when a run of the claimed winner needs fewer than a run of the other "
+        "with probability above 1/2 (ties count half), and is significant by a one-sided Mann-Whitney test on "
+        "those ranks (Gehan's test for this censoring; its smallest p-value with n seeds per agent is 1/C(2n, n), 0.05 for 3 seeds).",
         "",
     ]
     for table in tables:
@@ -161,8 +165,9 @@ def report_page(
     lines += [
         "## Sample efficiency: interactions as a share of SARSA's",
         "",
-        "Interactions to convergence, mean over seeds, as a percentage of SARSA's in the same scenario; "
-        "the paper's shares are from its section 5 (SPEC 9).",
+        "Interactions to convergence, mean over the seeds that learned, as a percentage of SARSA's in the same "
+        "scenario, with the number of seeds that learned (interactions to convergence exist only for them); the "
+        "paper's shares are from its section 5.",
         "",
         markdown_table(header, rows),
         links,

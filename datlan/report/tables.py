@@ -20,6 +20,9 @@ from datlan.report.config import ReportConfig
 
 __all__ = [
     "MEASURE_NAMES",
+    "COUNT_MEASURES",
+    "measure_name",
+    "resolve_measure",
     "ComparisonTable",
     "comparison_table",
     "share_table",
@@ -33,6 +36,14 @@ __all__ = [
 MEASURE_NAMES = {
     "return": "Return",
     "steps": "Steps",
+    "final_return": "Return (final window)",
+    "final_steps": "Steps (final window)",
+    "greedy_return": "Return (greedy)",
+    "greedy_steps": "Steps (greedy)",
+    "learned": "Learned (final window)",
+    "learned_greedy": "Learned (greedy)",
+    "victory_rate": "Victory rate (final window)",
+    "optimal_steps": "Optimal mean path",
     "interactions": "Interactions",
     "total_interactions": "Interactions (total)",
     "convergence_episode": "Convergence episode",
@@ -41,13 +52,38 @@ MEASURE_NAMES = {
     "transfer_ratio": "Transfer ratio (%)",
     "time_to_threshold": "Time to threshold",
 }
+#: Table measures that stand for the Return and Steps *not* chosen by ``metrics.performance``.
+OTHER_PERFORMANCE = {"return_other": "return", "steps_other": "steps"}
+_PERFORMANCE_PREFIX = {"final_window": "final", "greedy": "greedy"}
+#: Measures shown as a count of seeds ("k/n"), not as mean ± std.
+COUNT_MEASURES = ("learned", "learned_greedy")
 _MISSING = "—"
 #: What "no valid seed" means for a measure whose value can be undefined.
 _UNDEFINED = {
     "time_to_threshold": "not reached",
-    "interactions": "not converged",
-    "convergence_episode": "not converged",
+    "interactions": "not learned",
+    "convergence_episode": "not learned",
 }
+
+
+def measure_name(measure: str, performance: str = "final_window") -> str:
+    """Display name of a table row; the paper's Return and Steps say which measure they are.
+
+    >>> measure_name("return", "greedy"), measure_name("steps_other", "greedy")
+    ('Return (greedy)', 'Steps (final window)')
+    """
+    measure = resolve_measure(measure, performance)
+    if measure in ("return", "steps"):
+        return MEASURE_NAMES[f"{_PERFORMANCE_PREFIX[performance]}_{measure}"]
+    return MEASURE_NAMES.get(measure, measure)
+
+
+def resolve_measure(measure: str, performance: str) -> str:
+    """The metric column behind a table measure (``return_other`` -> ``greedy_return`` or ``final_return``)."""
+    if measure not in OTHER_PERFORMANCE:
+        return measure
+    other = "greedy" if _PERFORMANCE_PREFIX[performance] == "final" else "final"
+    return f"{other}_{OTHER_PERFORMANCE[measure]}"
 
 
 def format_number(x: float) -> str:
@@ -95,8 +131,11 @@ class ComparisonTable:
         Display names of ``agents``.
     frame : DataFrame
         Columns ``scenario, measure``; per agent ``<agent>_mean, <agent>_std, <agent>_n_valid,
-        <agent>_n_seeds, <agent>_paper_mean, <agent>_paper_std``; then ``claim, paper_holds,
-        ours_holds, significant``.
+        <agent>_n_seeds, <agent>_paper_mean, <agent>_paper_std``, and for ``interactions`` rows
+        ``<agent>_n_learned, <agent>_n_known`` (seeds that learned, seeds whose status is known);
+        then ``claim, paper_holds, ours_holds, significant``.
+    performance : str
+        ``metrics.performance``: which measure the Return and Steps rows are.
     """
 
     key: str
@@ -104,6 +143,7 @@ class ComparisonTable:
     agents: tuple[str, ...]
     labels: tuple[str, ...]
     frame: pd.DataFrame
+    performance: str = "final_window"
 
     def to_csv(self) -> str:
         """Every number of the table, one row per (scenario, measure)."""
@@ -117,7 +157,7 @@ class ComparisonTable:
         header += ["Claim", "Paper", "Ours", "Significant"]
         rows = []
         for record in self.frame.to_dict("records"):
-            row = [record["scenario"], MEASURE_NAMES.get(record["measure"], record["measure"])]
+            row = [record["scenario"], measure_name(record["measure"], self.performance)]
             for agent in self.agents:
                 paper = _format_paper(record[f"{agent}_paper_mean"], record[f"{agent}_paper_std"])
                 row += [_format_ours(record, agent), paper]
@@ -137,15 +177,31 @@ class ComparisonTable:
 
 def _format_ours(record: dict, agent: str) -> str:
     n_valid, n_seeds = record[f"{agent}_n_valid"], record[f"{agent}_n_seeds"]
+    measure = record["measure"]
     if n_seeds == 0:
         return _MISSING
+    if measure in COUNT_MEASURES:
+        if n_valid == 0:
+            return f"unknown (0/{n_seeds} known)"
+        k = int(round(record[f"{agent}_mean"] * n_valid))
+        return f"{k}/{n_seeds}" if n_valid == n_seeds else f"{k}/{n_valid} ({n_seeds - n_valid} unknown)"
+    if measure in ("interactions", "convergence_episode") and f"{agent}_n_learned" in record:
+        known = record[f"{agent}_n_known"]
+        if known == 0:
+            return f"unknown whether learned (0/{n_seeds} known)"
+        if n_valid == 0:
+            return f"not learned (0/{n_seeds})"
+        text = format_mean_std(record[f"{agent}_mean"], record[f"{agent}_std"])
+        return text if n_valid == n_seeds else f"{text} (learned {n_valid}/{n_seeds})"
     if n_valid == 0:
-        return _UNDEFINED.get(record["measure"], _MISSING) + f" (0/{n_seeds})"
+        return _UNDEFINED.get(measure, _MISSING) + f" (0/{n_seeds})"
     text = format_mean_std(record[f"{agent}_mean"], record[f"{agent}_std"])
     return text if n_valid == n_seeds else f"{text} ({n_valid}/{n_seeds})"
 
 
-def comparison_table(key: str, summary: pd.DataFrame, per_seed: pd.DataFrame, config: ReportConfig) -> ComparisonTable:
+def comparison_table(
+    key: str, summary: pd.DataFrame, per_seed: pd.DataFrame, config: ReportConfig, performance: str = "final_window"
+) -> ComparisonTable:
     """Build table ``key`` of ``config.tables`` from this run's metrics and the paper's numbers.
 
     Parameters
@@ -157,6 +213,8 @@ def comparison_table(key: str, summary: pd.DataFrame, per_seed: pd.DataFrame, co
     per_seed : DataFrame
         :func:`datlan.metrics.per_seed_metrics` output (significance tests).
     config : ReportConfig
+    performance : str
+        ``metrics.performance``; resolves the ``return_other``/``steps_other`` measures.
 
     Returns
     -------
@@ -167,7 +225,8 @@ def comparison_table(key: str, summary: pd.DataFrame, per_seed: pd.DataFrame, co
     stats = summary.set_index(["scenario", "agent", "metric"])
     records = []
     for scenario in spec.scenarios:
-        for measure in spec.measures:
+        for table_measure in spec.measures:
+            measure = resolve_measure(table_measure, performance)
             record: dict = {"scenario": scenario, "measure": measure}
             for agent in spec.agents:
                 found = (scenario, agent, measure) in stats.index
@@ -176,6 +235,11 @@ def comparison_table(key: str, summary: pd.DataFrame, per_seed: pd.DataFrame, co
                 record[f"{agent}_std"] = float(row["std"]) if found else np.nan
                 record[f"{agent}_n_valid"] = int(row["n_valid"]) if found else 0
                 record[f"{agent}_n_seeds"] = int(row["n_seeds"]) if found else 0
+                if measure in ("interactions", "convergence_episode"):
+                    status = (scenario, agent, "learned")
+                    known = int(stats.loc[status, "n_valid"]) if status in stats.index else 0
+                    record[f"{agent}_n_known"] = known
+                    record[f"{agent}_n_learned"] = int(round(stats.loc[status, "mean"] * known)) if known else 0
                 paper_mean, paper_std = config.paper.value(key, scenario, measure, agent)
                 record[f"{agent}_paper_mean"] = paper_mean
                 record[f"{agent}_paper_std"] = paper_std
@@ -192,26 +256,34 @@ def comparison_table(key: str, summary: pd.DataFrame, per_seed: pd.DataFrame, co
         agents=spec.agents,
         labels=tuple(config.label(a) for a in spec.agents),
         frame=pd.DataFrame.from_records(records),
+        performance=performance,
     )
 
 
 def share_table(
     shares: pd.DataFrame, config: ReportConfig, scenarios: Sequence[str], agents: Sequence[str]
 ) -> pd.DataFrame:
-    """Interactions as a percentage of SARSA's, ours and the paper's (SPEC 9).
+    """Interactions as a percentage of SARSA's, ours and the paper's (SPEC 9), with learned counts.
 
     Returns
     -------
     DataFrame
-        Columns ``scenario``, then ``<agent>_share, <agent>_paper_share`` per agent.
+        Columns ``scenario, reference_learned, reference_seeds``, then per agent
+        ``<agent>_share, <agent>_learned, <agent>_seeds, <agent>_paper_share``.
     """
-    table = shares.set_index(["scenario", "agent"])["share"] if not shares.empty else pd.Series(dtype=float)
+    table = shares.set_index(["scenario", "agent"]) if not shares.empty else None
     records = []
     for scenario in scenarios:
-        record: dict = {"scenario": scenario}
+        record: dict = {"scenario": scenario, "reference_learned": 0, "reference_seeds": 0}
         for agent in agents:
-            record[f"{agent}_share"] = float(table.get((scenario, agent), np.nan))
+            row = table.loc[(scenario, agent)] if table is not None and (scenario, agent) in table.index else None
+            record[f"{agent}_share"] = float(row["share"]) if row is not None else np.nan
+            record[f"{agent}_learned"] = int(row["n_learned"]) if row is not None else 0
+            record[f"{agent}_seeds"] = int(row["n_seeds"]) if row is not None else 0
             record[f"{agent}_paper_share"] = config.paper.interaction_shares.get(scenario, {}).get(agent, np.nan)
+            if row is not None:
+                record["reference_learned"] = int(row["reference_learned"])
+                record["reference_seeds"] = int(row["reference_seeds"])
         records.append(record)
     return pd.DataFrame.from_records(records)
 

@@ -8,7 +8,10 @@ import pytest
 
 from datlan.io import read_frame, write_table
 from datlan.metrics import (
+    STEPS,
+    VICTORY,
     MetricsConfig,
+    SuccessTarget,
     curve_batch,
     interaction_shares,
     learning_curve_bands,
@@ -31,6 +34,9 @@ RUNS = {  # agent -> seed -> (returns, steps)
     "sarsa": {0: ([0, 0, 0, 1, 1, 1], [20, 20, 20, 8, 8, 8]), 1: ([0, 0, 0, 1, 1, 1], [20, 20, 20, 8, 8, 8])},
 }
 QUERIES = {"gsl": 0, "datlan_mf": 100, "sarsa": 0}  # DATL_AN's sample queries, counted before episode 1
+# Optimal mean path 3 over the learning starts (3 x 3 = 9 >= every final level: 4, 2, 8), 2 over
+# the evaluation starts (greedy mean 5 <= 3 x 2 = 6): every run learned.
+TARGETS = {"env2": SuccessTarget(STEPS, optimal_steps=3.0, optimal_eval_steps=2.0)}
 
 
 def make_curves() -> pd.DataFrame:
@@ -56,7 +62,7 @@ def make_evaluation() -> pd.DataFrame:
 
 @pytest.fixture(scope="module")
 def per_seed() -> pd.DataFrame:
-    return per_seed_metrics(make_curves(), make_evaluation(), CONFIG)
+    return per_seed_metrics(make_curves(), make_evaluation(), CONFIG, TARGETS)
 
 
 def value(frame, agent, seed, column):
@@ -66,9 +72,71 @@ def value(frame, agent, seed, column):
 
 
 def test_greedy_return_and_steps_average_the_start_states(per_seed):
-    assert value(per_seed, "gsl", 0, "return") == 15.0  # (10 + 20) / 2
-    assert value(per_seed, "gsl", 1, "return") == 16.0
-    assert value(per_seed, "sarsa", 1, "steps") == 5.0
+    assert value(per_seed, "gsl", 0, "greedy_return") == 15.0  # (10 + 20) / 2
+    assert value(per_seed, "gsl", 1, "greedy_return") == 16.0
+    assert value(per_seed, "sarsa", 1, "greedy_steps") == 5.0
+
+
+def test_final_window_return_and_steps_and_the_primary_one(per_seed):
+    # last 2 episodes: GSL seed 1 returns 6, 6 and steps 4, 4; SARSA steps 8, 8
+    assert value(per_seed, "gsl", 1, "final_return") == 6.0
+    assert value(per_seed, "sarsa", 0, "final_steps") == 8.0
+    # the default (final_window) makes the tables' Return and Steps the final window's ...
+    assert value(per_seed, "gsl", 1, "return") == 6.0 and value(per_seed, "gsl", 1, "steps") == 4.0
+    # ... and performance = greedy the greedy evaluation's
+    config = MetricsConfig(**{**CONFIG.__dict__, "performance": "greedy"})
+    greedy = per_seed_metrics(make_curves(), make_evaluation(), config, TARGETS)
+    assert value(greedy, "gsl", 1, "return") == 16.0 and value(greedy, "gsl", 1, "steps") == 5.0
+
+
+def test_learned_runs_judged_against_the_optimal_path(per_seed):
+    assert (per_seed["learned"] == 1.0).all() and (per_seed["learned_greedy"] == 1.0).all()
+    assert (per_seed["optimal_steps"] == 3.0).all() and per_seed["victory_rate"].isna().all()
+    # optimal 2: SARSA's final level 8 > 3 x 2 = 6 fails, GSL's 4 and DATL_AN's 2 pass; greedy 5 > 3 x 1.5
+    targets = {"env2": SuccessTarget(STEPS, optimal_steps=2.0, optimal_eval_steps=1.5)}
+    frame = per_seed_metrics(make_curves(), make_evaluation(), CONFIG, targets)
+    assert list(frame.loc[frame["agent"] == "sarsa", "learned"]) == [0.0, 0.0]
+    assert (frame.loc[frame["agent"] != "sarsa", "learned"] == 1.0).all()
+    assert (frame["learned_greedy"] == 0.0).all()
+    # a run that did not learn has no convergence episode and no interactions to convergence,
+    # although its curve is flat at its final level (SARSA "converges" at episode 5 on length alone)
+    sarsa = frame[frame["agent"] == "sarsa"]
+    assert sarsa["interactions"].isna().all() and sarsa["convergence_episode"].isna().all()
+    assert list(sarsa["total_interactions"]) == [76.0 + 8.0] * 2  # total interactions are still reported
+    assert value(frame, "gsl", 0, "interactions") == 40.0
+    summary = summarize(frame, CONFIG)
+    row = summary[(summary["agent"] == "sarsa") & (summary["metric"] == "interactions")].iloc[0]
+    assert row["n_valid"] == 0 and row["n_seeds"] == 2
+
+
+def test_without_a_target_learned_is_unknown():
+    frame = per_seed_metrics(make_curves(), make_evaluation(), CONFIG)
+    assert frame[["learned", "learned_greedy", "interactions", "convergence_episode"]].isna().all().all()
+
+
+def test_combat_learned_by_victory_rate():
+    curves = make_curves()
+    # GSL seed 0 wins its last two episodes, seed 1 one of them; the others win nothing
+    won = (curves["agent"] == "gsl") & (curves["episode"] >= 4) & ~((curves["seed"] == 1) & (curves["episode"] == 5))
+    curves["success"] = won
+    config = MetricsConfig(**{**CONFIG.__dict__, "victory_level": 0.5})
+    frame = per_seed_metrics(curves, make_evaluation(), config, {"env2": SuccessTarget(VICTORY)})
+    assert list(frame.loc[frame["agent"] == "gsl", "victory_rate"]) == [1.0, 0.5]
+    assert list(frame.loc[frame["agent"] == "gsl", "learned"]) == [1.0, 1.0]  # 0.5 >= 0.5
+    assert (frame.loc[frame["agent"] != "gsl", "learned"] == 0.0).all()
+    assert frame["learned_greedy"].isna().all()  # the evaluation table records no victories
+    strict = per_seed_metrics(curves, make_evaluation(), CONFIG, {"env2": SuccessTarget(VICTORY)})  # level 0.95
+    assert list(strict.loc[strict["agent"] == "gsl", "learned"]) == [1.0, 0.0]
+    # without a success column a victory target leaves the status unknown
+    unknown = per_seed_metrics(make_curves(), make_evaluation(), CONFIG, {"env2": SuccessTarget(VICTORY)})
+    assert unknown["learned"].isna().all() and unknown["interactions"].isna().all()
+
+
+def test_a_steps_target_needs_an_optimal_path():
+    with pytest.raises(ValueError, match="optimal_steps > 0"):
+        SuccessTarget(STEPS)
+    with pytest.raises(ValueError, match="kind must be"):
+        SuccessTarget("goal")
 
 
 def test_convergence_and_interactions(per_seed):
@@ -113,12 +181,14 @@ def test_summary_counts_valid_seeds_and_mean_ratio_equals_mean_curve_ratio(per_s
 
 def test_bootstrap_summary_is_seeded():
     config = MetricsConfig(**{**CONFIG.__dict__, "interval": "bootstrap", "bootstrap_resamples": 200})
-    frame = per_seed_metrics(make_curves(), make_evaluation(), config)
+    frame = per_seed_metrics(make_curves(), make_evaluation(), config, TARGETS)
     pd.testing.assert_frame_equal(summarize(frame, config, seed=3), summarize(frame, config, seed=3))
 
 
 def test_interaction_shares(per_seed):
-    shares = interaction_shares(summarize(per_seed, CONFIG), CONFIG).set_index("agent")["share"]
+    frame = interaction_shares(summarize(per_seed, CONFIG), CONFIG).set_index("agent")
+    assert list(frame["n_learned"]) == [2, 2] and list(frame["reference_learned"]) == [2, 2]
+    shares = frame["share"]
     # GSL 10, 10, 6, 6, 4, 4: final 4, averages at episodes 2..6 = 10, 8, 6, 5, 4 -> episode 6,
     # 40 interactions; SARSA 76.
     assert shares["gsl"] == pytest.approx(100 * 40 / 76)
@@ -154,8 +224,8 @@ def test_uneven_seeds_are_refused():
 
 
 def test_same_input_same_output():
-    a = per_seed_metrics(make_curves(), make_evaluation(), CONFIG)
-    b = per_seed_metrics(make_curves(), make_evaluation(), CONFIG)
+    a = per_seed_metrics(make_curves(), make_evaluation(), CONFIG, TARGETS)
+    b = per_seed_metrics(make_curves(), make_evaluation(), CONFIG, TARGETS)
     pd.testing.assert_frame_equal(a, b)
 
 

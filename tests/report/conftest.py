@@ -8,16 +8,23 @@ import pytest
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
-from datlan.metrics import MetricsConfig, per_seed_metrics
+from datlan.metrics import STEPS, VICTORY, MetricsConfig, SuccessTarget, per_seed_metrics
 from datlan.plots import RegionMap, RegionScatter
 from datlan.report import EmbeddingInput, MethodScenario, ReportConfig
 from datlan.rng import make_rng
 
 CONF = Path(__file__).resolve().parents[2] / "conf"
-N_SEEDS, N_EPISODES = 3, 150
+N_SEEDS, N_EPISODES = 3, 300
 # Learning speed (episodes to 1/e of the gap) per agent: the transferring agents learn fastest.
 TAU = {"datlan_mf": 8.0, "datlan_tf": 10.0, "gsl": 20.0, "scl": 25.0, "sarsa": 40.0}
 FOURROOM, COMBAT = ("S1", "S2", "S3", "S4"), ("S5", "S6", "S7")
+# Four Room: every agent ends near 80 steps, within 3x of an optimal mean path of 40 (greedy: 30),
+# so every run learned. Combat: episodes after the first 20 are victories, except SARSA's in S7
+# (so S7's SARSA never learned).
+TARGETS = {
+    **{f"{s}-target": SuccessTarget(STEPS, optimal_steps=40.0, optimal_eval_steps=30.0) for s in FOURROOM},
+    **{f"{s}-target": SuccessTarget(VICTORY) for s in COMBAT},
+}
 
 
 def load_conf() -> dict:
@@ -57,15 +64,16 @@ def synthetic_run() -> tuple[pd.DataFrame, pd.DataFrame]:
                 returns = 1000.0 - steps if scenario in FOURROOM else 80.0 + 130.0 - steps
                 queries = 500 if agent.startswith("datlan") else 0
                 interactions = queries + np.cumsum(steps)
+                won = (scenario in COMBAT) and not (scenario == "S7" and agent == "sarsa")
                 for e in range(N_EPISODES):
                     curves.append((scenario, f"{scenario}-target", agent, seed, e, returns[e], int(steps[e]),
-                                   int(interactions[e])))
+                                   int(interactions[e]), bool(won and e >= 20)))
                 for start in range(4):
                     greedy_steps = final_steps * (1.0 + TAU[agent] / 400.0) + start
                     ret = 1000.0 - greedy_steps if scenario in FOURROOM else 210.0 - greedy_steps
                     evaluation.append((scenario, f"{scenario}-target", agent, seed, start, ret, int(greedy_steps)))
     curves_frame = pd.DataFrame(curves, columns=["scenario", "env", "agent", "seed", "episode", "return", "steps",
-                                                 "interactions"])
+                                                 "interactions", "success"])
     evaluation_columns = ["scenario", "env", "agent", "seed", "start", "return", "steps"]
     evaluation_frame = pd.DataFrame(evaluation, columns=evaluation_columns)
     return curves_frame, evaluation_frame
@@ -74,7 +82,7 @@ def synthetic_run() -> tuple[pd.DataFrame, pd.DataFrame]:
 @pytest.fixture(scope="session")
 def run(metrics_config):
     curves, evaluation = synthetic_run()
-    return curves, per_seed_metrics(curves, evaluation, metrics_config)
+    return curves, per_seed_metrics(curves, evaluation, metrics_config, TARGETS)
 
 
 def synthetic_method() -> list[MethodScenario]:

@@ -39,11 +39,12 @@ def test_page_links_resolve_and_claims_are_summarised(report):
     assert local and all(link in files for link in local), set(local) - files
     assert "## Which of the paper's claims held" in page
     assert "141,095" in page  # the paper's numbers are on the page
-    assert "Seeds: 3 (0..2)" in page and "Learning episodes per run: 150" in page
+    assert "Seeds: 3 (0..2)" in page and "Learning episodes per run: 300" in page
 
 
-def test_a_failed_claim_is_reported(run, metrics_config, report_config):
+def test_a_failed_claim_is_reported(run, metrics_config, report_config, report):
     curves, per_seed = run
+    before = int(re.search(r"(\d+) did not", report.texts["README.md"]).group(1))
     per_seed = per_seed.copy()
     worse = (per_seed["scenario"] == "S2") & (per_seed["agent"] == "datlan_mf")
     per_seed.loc[worse, "interactions"] = 10 * per_seed.loc[worse, "interactions"]
@@ -51,7 +52,7 @@ def test_a_failed_claim_is_reported(run, metrics_config, report_config):
     row = next(line for line in page.splitlines() if line.startswith("| Table 1 | Interactions |"))
     held, failed = row.split(" | ")[3:5]
     assert held == "S1, S3, S4" and failed == "S2"
-    assert "1 did not" in page
+    assert f"{before + 1} did not" in page
 
 
 def test_metrics_json_and_dvc_curves(report, run):

@@ -7,7 +7,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from datlan.metrics import summarize
+from datlan.metrics import summarize, with_performance
 from datlan.report import comparison_table, format_mean_std, format_number, latex_table, markdown_table
 
 
@@ -89,3 +89,35 @@ def test_formatting():
     assert format_mean_std(float("nan"), 1.0) == "—"
     assert markdown_table(["a"], [["1"]]) == "| a |\n|---|\n| 1 |\n"
     assert "100\\%" in latex_table(["x"], [["100%"]], caption="c", label="l")
+
+
+def test_learned_counts_and_censored_interactions(tables):
+    # the synthetic S7 SARSA never wins: learned 0/3, no interactions to convergence
+    t2 = tables["table2"]
+    header, rows = t2.display()
+    cells = {(r[0], r[1]): dict(zip(header, r, strict=True)) for r in rows}
+    assert cells[("S7", "Learned (final window)")]["SARSA (ours)"] == "0/3"
+    assert cells[("S7", "Learned (final window)")]["GSL (ours)"] == "3/3"
+    assert cells[("S7", "Interactions")]["SARSA (ours)"] == "not learned (0/3)"
+    assert cells[("S7", "Victory rate (final window)")]["SARSA (ours)"] == "0.00 ± 0.00"
+    # the claim still compares SARSA, ranked behind every run that learned
+    assert cells[("S7", "Interactions")]["Ours"] == "yes"
+
+
+def test_primary_return_and_steps_with_the_other_beside(run, metrics_config, report_config):
+    _, per_seed = run
+    final = comparison_table("table1", summarize(per_seed, metrics_config), per_seed, report_config, "final_window")
+    as_greedy = with_performance(per_seed, "greedy")
+    greedy = comparison_table("table1", summarize(as_greedy, metrics_config), as_greedy, report_config, "greedy")
+    assert list(final.frame["measure"][:4]) == ["return", "steps", "greedy_return", "greedy_steps"]
+    assert list(greedy.frame["measure"][:4]) == ["return", "steps", "final_return", "final_steps"]
+    names = [row[1] for row in greedy.display()[1][:4]]
+    assert names == ["Return (greedy)", "Steps (greedy)", "Return (final window)", "Steps (final window)"]
+    # the paper's value sits beside the primary measure only
+    frame = final.frame.set_index(["scenario", "measure"])
+    assert frame.loc[("S1", "return"), "sarsa_paper_mean"] == 916.11
+    assert math.isnan(frame.loc[("S1", "greedy_return"), "sarsa_paper_mean"])
+    # labels and numbers agree: the greedy table's Return is the greedy mean
+    swapped = greedy.frame.set_index(["scenario", "measure"])
+    assert swapped.loc[("S1", "return"), "gsl_mean"] == frame.loc[("S1", "greedy_return"), "gsl_mean"]
+    assert swapped.loc[("S1", "final_return"), "gsl_mean"] == frame.loc[("S1", "return"), "gsl_mean"]
