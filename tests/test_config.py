@@ -243,3 +243,30 @@ def test_accepted_layouts_reach_the_goal_from_every_start(rows):
     dist = shortest_path_lengths(layout)
     starts = layout.start_cells()
     assert len(starts) >= 1 and np.all(dist[starts[:, 0], starts[:, 1]] >= 1)
+
+
+# -- world and agent ranges, through the composed config (each names its key) -------------------
+
+@pytest.mark.parametrize(("override", "key"), [
+    ("env.noise_sigma=-1", "env.noise_sigma"), ("env.step_length=0", "env.step_length"),
+    ("env.agent_hp=0", "env.agent_hp"), ("env.enemy_hp=-3", "env.enemy_hp"), ("env.agent_range=-1", "env.agent_range"),
+    ("env.step_reward=nan", "env.step_reward"), ("env.noise_sigma=inf", "env.noise_sigma"),
+])
+def test_combat_values_out_of_range_name_the_key(override, key):
+    from stages._common import compose
+
+    with pytest.raises(ConfigError, match=rf"config key '{key}' must be"):
+        compose(["env=game1", override], reads=())
+
+
+@pytest.mark.parametrize(("override", "key"), [
+    ("agents.sarsa.alpha=nan", "agents.sarsa.alpha"), ("dann.mu_0=nan", "dann.mu_0"),
+    ("agents.datlan_tf.fitness.theta=2", "agents.datlan_tf.fitness.theta"),
+    ("profile.first_seed=99999999999999999999", "profile.first_seed"),
+    ("env.layout='###\n#G#\n###'", "env.layout"),
+])
+def test_bad_numbers_are_refused_at_composition_naming_the_key(override, key):
+    from stages._common import compose
+
+    with pytest.raises(ConfigError, match=rf"config key '{key}'"):
+        compose(["env=env1", override])

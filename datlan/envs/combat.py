@@ -84,6 +84,13 @@ class CombatConfig:
         for key in ("max_steps", "explore_max_steps", "n_eval_episodes"):
             if getattr(self, key) < 1:
                 raise ValueError(f"{key} must be >= 1, got {getattr(self, key)}")
+        # Reliability (issue 13): sizes, ranges and the noise must make sense before any step.
+        for key in ("arena_size", "agent_hp", "enemy_hp", "step_length"):
+            if not getattr(self, key) > 0:
+                raise ValueError(f"{key} must be > 0, got {getattr(self, key)}")
+        for key in ("agent_range", "enemy_range", "noise_sigma"):  # 0: never hits / no noise, used by tests
+            if not getattr(self, key) >= 0:
+                raise ValueError(f"{key} must be >= 0, got {getattr(self, key)}")
         for x, y in list(self.enemies) + [self.agent_start]:
             if not (0.0 <= x <= self.arena_size and 0.0 <= y <= self.arena_size):
                 raise ValueError(f"position ({x}, {y}) is outside the arena [0, {self.arena_size}]^2")

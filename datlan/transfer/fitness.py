@@ -44,6 +44,8 @@ class FitnessConfig:
             raise ValueError(f"fitness kind must be one of {_KINDS}, got {self.kind!r}")
         if self.theta < 0:
             raise ValueError(f"theta must be >= 0, got {self.theta}")
+        if self.kind == "trajectory" and self.theta > 1:  # a share of transitions: above 1 admits nothing
+            raise ValueError(f"theta must be in [0, 1] for the trajectory fitness (a share), got {self.theta}")
 
 
 def matching_fitness(source_labels, target_labels, skill_ids) -> np.ndarray:
