@@ -30,7 +30,7 @@ import numpy as np
 from numba import njit
 
 from datlan.agents.runner import Evaluation, LearningCurve, Trajectory
-from datlan.envs.core import env_reset, env_scale, env_state_index, env_step
+from datlan.envs.core import FOURROOM, env_reset, env_scale, env_state_index, env_step
 from datlan.envs.world import World
 from datlan.features.fourier import FourierBasis, FourierConfig, fourier_features, fourier_features_sparse
 
@@ -44,6 +44,7 @@ __all__ = [
     "sarsa_lambda_step",
     "sarsa_lambda_episodes",
     "greedy_rollout",
+    "repeat_cycle",
     "sarsa_lambda_plain",
 ]
 
@@ -278,29 +279,91 @@ def sarsa_lambda_episodes(params, weights, alpha, alpha_scale, nonzero_dims, non
     return alpha
 
 
+@njit(cache=True, inline="always")
+def _greedy_action_tied(weights, phi, rng):
+    """:func:`greedy_action` (the same sums and draws), and whether an exact tie drew from ``rng``."""
+    n_actions = weights.shape[0]
+    best = -np.inf
+    best_action = 0
+    n_ties = 0
+    for a in range(n_actions):
+        value = _row_dot(weights, a, phi)
+        if value > best:
+            best = value
+            best_action = a
+            n_ties = 1
+        elif value == best:
+            n_ties += 1
+    if n_ties == 1:
+        return best_action, False
+    pick = rng.integers(0, n_ties)
+    for a in range(n_actions):
+        if _row_dot(weights, a, phi) == best:
+            if pick == 0:
+                return a, True
+            pick -= 1
+    return best_action, True
+
+
 @njit(cache=True)
-def greedy_rollout(params, weights, nonzero_dims, nonzero_mults, order, table, start, max_steps, rng, noise, out_states, out_actions, out_rewards):
+def repeat_cycle(first, t, max_steps, out_states, out_actions, out_rewards):
+    """Fill steps ``t .. max_steps - 1`` by repeating the cycle of steps ``first .. t - 1``.
+
+    ``out_states[t]`` equals ``out_states[first]`` and the steps between drew nothing from the
+    generator, so a deterministic greedy episode repeats them until the cap: step ``m`` is step
+    ``m - (t - first)``. Writes what running the episode out would write.
+    """
+    period = t - first
+    for m in range(t, max_steps):
+        out_actions[m] = out_actions[m - period]
+        out_rewards[m] = out_rewards[m - period]
+        out_states[m + 1] = out_states[m + 1 - period]
+
+
+@njit(cache=True)
+def greedy_rollout(params, weights, nonzero_dims, nonzero_mults, order, table, start, max_steps, rng, noise, out_states, out_actions, out_rewards, closed_form):
     """A greedy episode from ``start``; fills ``out_states`` (max_steps + 1, d), ``out_actions``
-    and ``out_rewards`` (max_steps,); returns ``(T, done)``. Basis arguments as in
-    :func:`sarsa_lambda_episodes`."""
+    and ``out_rewards`` (max_steps,); returns ``(T, done, closed_from)``. Basis arguments as in
+    :func:`sarsa_lambda_episodes`.
+
+    ``closed_form`` (Four Room only, whose moves are deterministic and draw nothing): when the
+    episode reaches a state it has visited at step ``j`` and no choice since ``j`` was a tie
+    (which would draw from ``rng``), it loops until the cap; steps ``closed_from ..
+    max_steps - 1`` are then filled by :func:`repeat_cycle` instead of being run
+    (``closed_from = -1`` when the episode ran to its end). The arrays, ``(T, done)`` and the
+    generator's state are those of the full run (tests/agents/test_sarsa.py).
+    """
     n_features = weights.shape[1]
     phi = np.empty(n_features)
     x_buf = np.empty(params.feature_dims.shape[0])
     cos_buf = np.empty((params.feature_dims.shape[0], order + 1))
     sin_buf = np.empty((params.feature_dims.shape[0], order + 1))
+    loops = closed_form and params.kind == FOURROOM
+    seen = np.full(params.walls.size * params.n_headings if loops else 0, -1, dtype=np.int64)  # last visit step
+    ties_before = np.empty(max_steps + 1 if loops else 0, dtype=np.int64)  # ties drawn before step t
+    ties = 0
     out_states[0] = start
     done = False
     t = 0
     while t < max_steps:
+        if loops:
+            index = env_state_index(params, out_states[t])
+            first = seen[index]
+            if first >= 0 and ties_before[first] == ties:
+                repeat_cycle(first, t, max_steps, out_states, out_actions, out_rewards)
+                return max_steps, False, t
+            seen[index] = t
+            ties_before[t] = ties
         _state_features_sparse(params, nonzero_dims, nonzero_mults, table, out_states[t], x_buf, cos_buf, sin_buf, phi)
-        action = greedy_action(weights, phi, rng)
+        action, tied = _greedy_action_tied(weights, phi, rng)
+        ties += tied
         reward, done = env_step(params, out_states[t], action, rng, noise, out_states[t + 1])
         out_actions[t] = action
         out_rewards[t] = reward
         t += 1
         if done:
             break
-    return t, done
+    return t, done, -1
 
 
 class SarsaLambda:
@@ -351,17 +414,19 @@ class SarsaLambda:
         """``Q(s, .)`` of states (N, d): (N, A)."""
         return self.basis_.features(env.scale(states)) @ self.weights_.T
 
-    def rollout(self, env: World, start: np.ndarray, rng: np.random.Generator, noise: bool = False, max_steps: int | None = None) -> Trajectory:
-        """A greedy episode from ``start`` (reward noise off by default)."""
+    def rollout(self, env: World, start: np.ndarray, rng: np.random.Generator, noise: bool = False, max_steps: int | None = None,
+                closed_form: bool = True) -> Trajectory:
+        """A greedy episode from ``start`` (reward noise off by default); ``closed_form=False``
+        runs a looping Four Room episode out instead of repeating its cycle (same result)."""
         cap = env.max_steps if max_steps is None else int(max_steps)
         states = np.empty((cap + 1, env.state_dim))  # (T + 1, d)
         actions = np.empty(cap, dtype=np.int64)
         rewards = np.empty(cap)
         start = np.asarray(start, dtype=np.float64)
         basis = self.basis_
-        n, done = greedy_rollout(
+        n, done, _ = greedy_rollout(
             env.params, self.weights_, basis.nonzero_dims_, basis.nonzero_mults_, basis.order, self.table_,
-            start, cap, rng, noise, states, actions, rewards,
+            start, cap, rng, noise, states, actions, rewards, closed_form,
         )
         return Trajectory(states[: n + 1].copy(), actions[:n].copy(), rewards[:n].copy(), bool(done))
 

@@ -16,6 +16,7 @@ from datlan.agents import (
     explore,
     feature_table,
     greedy_action,
+    greedy_rollout,
     sarsa_lambda_plain,
     sarsa_lambda_step,
 )
@@ -154,6 +155,98 @@ def test_fast_kernel_agrees_with_plain_reference_step_for_step(name, overrides, 
     fast_rng = make_rng(0, "sarsa", name)
     SarsaLambda(config).learn(env, n_episodes, fast_rng)
     assert fast_rng.bit_generator.state == plain_rng.bit_generator.state
+
+
+def rollout(agent, env, start, rng, closed_form, cap):
+    """The greedy kernel's arrays, cut to the episode, and where its closed form began."""
+    states, actions, rewards = np.empty((cap + 1, env.state_dim)), np.empty(cap, dtype=np.int64), np.empty(cap)
+    b = agent.basis_
+    n, done, closed_from = greedy_rollout(env.params, agent.weights_, b.nonzero_dims_, b.nonzero_mults_, b.order,
+                                          agent.table_, np.asarray(start, dtype=np.float64), cap, rng, False,
+                                          states, actions, rewards, closed_form)
+    return (n, done, states[: n + 1], actions[:n], rewards[:n]), closed_from
+
+
+def assert_same_rollouts(agent, env, starts, seed, cap):
+    """Closed form and full run give the same episodes and leave the generator alike; returns
+    the steps where the closed form began."""
+    fast_rng, full_rng = make_rng(seed, "eval"), make_rng(seed, "eval")
+    began = []
+    for start in starts:
+        fast, closed_from = rollout(agent, env, start, fast_rng, True, cap)
+        full, never = rollout(agent, env, start, full_rng, False, cap)
+        assert never == -1
+        assert fast[:2] == full[:2]
+        for a, b in zip(fast[2:], full[2:]):
+            assert np.array_equal(a, b)
+        began.append(closed_from)
+    assert fast_rng.bit_generator.state == full_rng.bit_generator.state
+    return np.array(began)
+
+
+def test_closed_form_of_a_walk_into_the_north_wall():
+    """Only the constant feature weighted, on north: the agent walks north ``d`` cells, then
+    bumps the wall at step ``d``; at step ``d + 1`` it is back where it stood at step ``d``."""
+    env = world("classic")
+    agent = SarsaLambda()
+    agent._setup(env)
+    constant = np.flatnonzero((agent.basis_.coefficients_ == 0).all(axis=1))[0]
+    agent.weights_[0, constant] = 1.0  # north (action 0) beats the others everywhere, untied
+    walls, goal = env.params.walls, tuple(env.params.goal)
+    checked = 0
+    for start in env.eval_starts[::5]:
+        row, col = int(start[0]), int(start[1])
+        d = 0
+        while not walls[row - d - 1, col] and (row - d - 1, col) != goal:
+            d += 1
+        if (row - d - 1, col) == goal:
+            continue  # this start walks into the goal
+        checked += 1
+        (n, done, states, actions, rewards), closed_from = rollout(agent, env, start, make_rng(0), True, 500)
+        assert (n, done, closed_from) == (500, False, d + 1)
+        assert (actions == 0).all()
+        assert (states[d:] == [row - d, col]).all() and (states[:d + 1, 0] == np.arange(row, row - d - 1, -1)).all()
+        assert rewards.sum() == d * env.params.step_reward + (500 - d) * env.params.wall_reward
+    assert checked > 10
+    assert_same_rollouts(agent, env, env.eval_starts, 0, 500)
+
+
+def test_closed_form_equals_the_full_run_for_random_policies_and_ties():
+    env = world("classic")
+    agent = SarsaLambda(SarsaConfig(order=2))
+    agent._setup(env)
+    constant = np.flatnonzero((agent.basis_.coefficients_ == 0).all(axis=1))[0]
+    rng = np.random.default_rng(0)
+    began = []
+    for trial in range(12):
+        agent.weights_[:] = rng.normal(size=agent.weights_.shape)
+        if trial % 3 == 1:  # north and south tie and win everywhere: a walk drawn from the generator
+            agent.weights_[0, constant] += 100.0
+            agent.weights_[1] = agent.weights_[0]
+        elif trial % 3 == 2:  # all four tie: every step draws
+            agent.weights_[:] = 0.0
+        b = assert_same_rollouts(agent, env, env.eval_starts[::4], trial, 300)
+        began.append(b)
+        if trial % 3 == 0:
+            assert (b >= 0).any()  # deterministic policies loop: the closed form was used
+        else:
+            assert (b == -1).all()  # a tie at every step: a cycle never repeats without a draw
+    assert sum((b >= 0).sum() for b in began) > 10
+
+
+def test_closed_form_equals_the_full_run_for_learned_agents():
+    # after a few episodes most greedy episodes loop (97 of 103 starts on classic, 571 of 579
+    # on env4 when this was written): both paths are exercised
+    for name, n_episodes in (("classic", 20), ("env4", 10)):
+        env = world(name, "max_steps=3000")
+        agent = SarsaLambda()
+        agent.learn(env, n_episodes, make_rng(0, "sarsa", name))
+        began = assert_same_rollouts(agent, env, env.eval_starts, 1, 3000)
+        assert 0 < (began >= 0).sum() < len(began)
+        closed = agent.evaluate(env, make_rng(1))
+        full_rng = make_rng(1)
+        full = [agent.rollout(env, s, full_rng, closed_form=False) for s in env.eval_starts[:5]]
+        assert [t.rewards.tolist() for t in full] == [t.rewards.tolist() for t in closed.trajectories[:5]]
 
 
 def test_same_seed_twice_gives_identical_results():
