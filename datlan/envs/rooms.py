@@ -29,7 +29,7 @@ import numpy as np
 from datlan.envs.layout import Layout
 
 __all__ = ["DOORWAY", "WALL", "QUADRANTS", "room_labels", "n_rooms", "cell_rooms",
-           "normalized_mutual_information"]
+           "normalized_mutual_information", "region_room_nmi"]
 
 DOORWAY = -1
 WALL = -2
@@ -183,3 +183,17 @@ def normalized_mutual_information(a: np.ndarray, b: np.ndarray) -> float:
     if ha + hb == 0.0:
         return 1.0
     return 2.0 * mi / (ha + hb)
+
+
+def region_room_nmi(rooms: np.ndarray, states: np.ndarray, regions: np.ndarray) -> float:
+    """NMI between the regions (N,) of states (N, d) and the rooms of their cells.
+
+    ``rooms`` is :func:`room_labels` of the world's layout; states in doorways are left out
+    (a doorway belongs to either room), as are walls. This is the region criterion of
+    docs/worlds.md: GSL's regions of a world's random episodes against its rooms.
+    """
+    cells = cell_rooms(rooms, states)
+    keep = cells >= 0
+    if not keep.any():
+        raise ValueError("no state lies in a room; check that states are (row, col[, heading]) of this layout")
+    return normalized_mutual_information(cells[keep], np.asarray(regions)[keep])

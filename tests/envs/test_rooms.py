@@ -13,6 +13,7 @@ from datlan.envs.rooms import (
     cell_rooms,
     n_rooms,
     normalized_mutual_information,
+    region_room_nmi,
     room_labels,
 )
 
@@ -70,3 +71,15 @@ def test_nmi_known_values():
     assert normalized_mutual_information(rooms, np.arange(8)) == pytest.approx(0.8)
     with pytest.raises(ValueError, match="same N"):
         normalized_mutual_information([0, 1], [0])
+
+
+def test_region_room_nmi_leaves_doorways_out():
+    labels = room_labels(world("classic").layout)
+    states = np.array([[1.0, 1.0], [2.0, 2.0], [1.0, 8.0], [11.0, 1.0], [11.0, 11.0], [3.0, 6.0]])  # last: a doorway
+    regions = np.array([5, 5, 6, 7, 8, 5])
+    assert region_room_nmi(labels, states, regions) == pytest.approx(1.0)
+    assert region_room_nmi(labels, states, np.array([5, 5, 6, 7, 8, 6])) == pytest.approx(1.0)
+    merged = np.array([5, 5, 5, 7, 7, 0])  # two regions for four rooms
+    assert region_room_nmi(labels, states, merged) < 0.8
+    with pytest.raises(ValueError, match="no state lies in a room"):
+        region_room_nmi(labels, np.array([[3.0, 6.0]]), np.array([0]))
