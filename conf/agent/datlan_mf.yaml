@@ -10,6 +10,8 @@ max_full_features: 5000   # SPEC 4
 n_nearest: 5              # ours: unsampled target states take the majority skill id of their 5 nearest kept samples (as GSL's vote)
 ridge: 1.0e-3             # ours: ridge of Algorithm 1's offline regression (keeps it well posed in a small region)
 initial_value: top        # ours (docs/transfer.md): the border maximum of the top level's Q; `option` reads the option's own Q
+initial_border: exit      # docs/diagnosis_transfer.md: the maximum over the states where option i -> j enters j; `region`: every border state of i
+regression: true          # paper Algorithm 1 (a): regress the options onto the mapped source values; false is the ablation that starts them at zero
 observed_pairs_only: true # ours, GSL's rule: only options i -> j whose crossing the target exploration saw
 fitness:
   kind: matching

@@ -16,7 +16,8 @@ The agent learns a target task with the skills of a source agent, moved across b
 7. Algorithm 1 sets the options' policies: regression onto the mapped source values, then
    off-policy replay of the exploration transitions;
 8. the options gestate ``gestation_episodes`` episodes (not selectable, still learning), then
-   join the choices with the maximum Q over their region's border states;
+   join the choices with the maximum Q over their border states (by default the states where
+   the option ``i -> j`` enters ``j``);
 9. the option engine (:mod:`datlan.agents.options`, the same SMDP SARSA(lambda) as GSL) learns
    the rest of the episodes.
 
@@ -57,7 +58,7 @@ from datlan.skills.nearest import nearest_vote_many
 from datlan.transfer.algorithm1 import regress_option_weights, regression_targets
 from datlan.transfer.dann_config import DannConfig
 from datlan.transfer.fitness import FitnessConfig, admissible, matching_fitness, trajectory_fitness
-from datlan.transfer.gestation import border_initial_values, border_mask
+from datlan.transfer.gestation import border_initial_values, border_mask, exit_mask
 from datlan.transfer.knn import KnnConfig, keep_mask
 from datlan.transfer.mapping import InterTaskMapping, inter_task_mapping
 from datlan.transfer.samples import SampleConfig, Samples, monte_carlo_q, query_samples, unique_states
@@ -90,6 +91,16 @@ class DatlanConfig:
         ``max_a Q_o``, on its pseudo-reward scale) or ``top`` (the top level's ``max_a Q(s, a)``
         over primitives, on the scale of the choices the option joins). The paper's sentence
         allows both; docs/transfer.md says why ``top`` is the default.
+    initial_border : str
+        Which border states the maximum runs over: ``exit`` (the states of the option's region
+        ``i`` with an action into its target region ``j``: where ``i -> j`` succeeds) or
+        ``region`` (every border state of ``i``, so every option out of ``i`` gets the value of
+        the best exit of ``i``). The paper has one skill per region; docs/diagnosis_transfer.md
+        says why ``exit`` is its reading for our options per region pair.
+    regression : bool
+        Algorithm 1 (a), the offline regression of the options onto the mapped source values
+        (the paper's method). ``False`` is an ablation: the options start at zero and learn only
+        from the replay (b) and online, as GSL's, so that what the mapped values bring is measured.
     observed_pairs_only : bool
         Transfer only options ``i -> j`` whose crossing the target exploration saw (GSL's rule:
         an option between regions the target does not join cannot succeed).
@@ -106,6 +117,8 @@ class DatlanConfig:
     n_nearest: int = 5
     ridge: float = 1e-3
     initial_value: str = "top"
+    initial_border: str = "exit"
+    regression: bool = True
     observed_pairs_only: bool = True
     fitness: FitnessConfig = field(default_factory=FitnessConfig)
     samples: SampleConfig = field(default_factory=SampleConfig)
@@ -124,6 +137,8 @@ class DatlanConfig:
             raise ValueError(f"ridge must be > 0, got {self.ridge}")
         if self.initial_value not in ("option", "top"):
             raise ValueError(f"initial_value must be 'option' or 'top', got {self.initial_value!r}")
+        if self.initial_border not in ("exit", "region"):
+            raise ValueError(f"initial_border must be 'exit' or 'region', got {self.initial_border!r}")
 
     @classmethod
     def from_dict(cls, values: dict) -> "DatlanConfig":
@@ -454,12 +469,17 @@ class DatlanAgent:
             value_low=np.full(n_options, low),    # the engine clips bootstraps into these bounds
             value_high=np.full(n_options, high),  # (as GSL's options; value_bounds)
         )
-        self._algorithm1(env, target.states[kept], labels[kept], mapping, chosen)
+        if cfg.regression:
+            self._algorithm1(env, target.states[kept], labels[kept], mapping, chosen)
         self.engine_.replay(self.options_, tr)
         self.top_ = TopLevel.zeros(env.n_actions, n_options, self.top_basis_.n_features, cfg.engine.alpha)
 
         next_regions = self.engine_.regions(target.next_states.reshape(-1, env.state_dim)).reshape(len(target), -1)
-        self._border = border_mask(self.engine_.regions(target.states), next_regions)
+        sample_regions = self.engine_.regions(target.states)
+        if cfg.initial_border == "exit":  # (N_T, O): the states where each option succeeds
+            self._border = exit_mask(sample_regions, next_regions, self.options_.source, self.options_.target)
+        else:                             # (N_T,): every border state of the option's region
+            self._border = border_mask(sample_regions, next_regions)
         self._target_states = target.states
         self.transfer_ = TransferResult(
             target_samples=target, target_labels=labels, kept=kept, mapping=mapping, fitness=fitness,

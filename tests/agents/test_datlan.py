@@ -37,8 +37,9 @@ def classic_source():
     return world, gsl, SourceKnowledge.from_gsl(gsl, world, make_rng(0, "source_samples"))
 
 
-def make_agent(source, kind="matching", gestation=GESTATION, initial_value="option"):
-    cfg = DatlanConfig(gestation_episodes=gestation, fitness=FitnessConfig(kind=kind), initial_value=initial_value)
+def make_agent(source, kind="matching", gestation=GESTATION, initial_value="option", initial_border="exit"):
+    cfg = DatlanConfig(gestation_episodes=gestation, fitness=FitnessConfig(kind=kind), initial_value=initial_value,
+                       initial_border=initial_border)
     return DatlanAgent(cfg, source, DANN_CONFIG)
 
 
@@ -71,7 +72,7 @@ def test_same_world_transfer_recovers_the_source_skills(classic_source):
 
 def test_gestating_skills_are_never_selected_and_enter_with_the_border_maximum(classic_source):
     world, _, source = classic_source
-    agent = make_agent(source)
+    agent = make_agent(source, initial_border="region")
     rng = make_rng(2, "target")
     agent.learn(world, 10 + GESTATION, rng)
     assert (agent.option_steps_[: 10 + GESTATION] == 0).all()
@@ -92,7 +93,7 @@ def test_gestating_skills_are_never_selected_and_enter_with_the_border_maximum(c
 
 def test_top_level_reading_of_the_border_maximum(classic_source):
     world, _, source = classic_source
-    agent = make_agent(source, initial_value="top")
+    agent = make_agent(source, initial_value="top", initial_border="region")
     agent.learn(world, 10 + GESTATION, make_rng(2, "target"))
     states = agent.transfer_.target_samples.states
     regions = agent.engine_.regions(states)
@@ -101,6 +102,49 @@ def test_top_level_reading_of_the_border_maximum(classic_source):
     top_q = agent.engine_.q_values(agent.top_, states)[:, : world.n_actions]
     for o, region in enumerate(agent.options_.source):
         assert agent.options_.initial_value[o] == top_q[border & (regions == region)].max()
+
+
+def test_exit_reading_of_the_border_maximum(classic_source):
+    # The default: each option i -> j enters at the top level's best Q over the states of i
+    # from which some action enters j (its own exit), not over every border state of i.
+    world, _, source = classic_source
+    agent = make_agent(source, initial_value="top", initial_border="exit")
+    agent.learn(world, 10 + GESTATION, make_rng(2, "target"))
+    states = agent.transfer_.target_samples.states
+    regions = agent.engine_.regions(states)
+    next_regions = agent.engine_.regions(agent.transfer_.target_samples.next_states.reshape(-1, 2)).reshape(len(states), -1)
+    top_q = agent.engine_.q_values(agent.top_, states)[:, : world.n_actions].max(axis=1)
+    opts = agent.options_
+    by_region = {}
+    for o, (i, j) in enumerate(zip(opts.source, opts.target)):
+        exits = (regions == i) & (next_regions == j).any(axis=1)
+        assert exits.any()
+        assert opts.initial_value[o] == top_q[exits].max()
+        by_region.setdefault(int(i), set()).add(float(opts.initial_value[o]))
+    # classic has regions with two exits: their options no longer share one value.
+    assert any(len(values) > 1 for values in by_region.values())
+    region_agent = make_agent(source, initial_value="top", initial_border="region")
+    region_agent.learn(world, 10 + GESTATION, make_rng(2, "target"))
+    assert all(len({float(v) for v, i2 in zip(region_agent.options_.initial_value, region_agent.options_.source)
+                    if i2 == i}) == 1 for i in set(region_agent.options_.source.tolist()))
+
+
+def test_regression_ablation_starts_the_options_at_zero(classic_source):
+    # regression: false skips Algorithm 1 (a): the options are what the replay of the target
+    # exploration makes from zero weights, while the default starts the replay from the
+    # regressed weights (so the two differ).
+    world, _, source = classic_source
+    cfg = make_agent(source).config
+    agents = {flag: DatlanAgent(DatlanConfig.from_dict({**cfg.__dict__, "regression": flag}), source, DANN_CONFIG)
+              for flag in (True, False)}
+    for agent in agents.values():
+        agent.learn(world, 10, make_rng(4, "target"))
+    ablated = agents[False]
+    zero = ablated.options_._replace(weights=np.zeros_like(ablated.options_.weights),
+                                     alpha=np.full(ablated.options_.n_options, cfg.engine.option_alpha))
+    ablated.engine_.replay(zero, ablated.transitions_)
+    assert np.array_equal(zero.weights, ablated.options_.weights)
+    assert not np.allclose(agents[True].options_.weights, ablated.options_.weights)
 
 
 def test_same_seed_same_learning(classic_source):
@@ -196,3 +240,5 @@ def test_conf_matches_the_dataclass_and_shares_gsl_engine():
         assert cfg == DatlanConfig(fitness=FitnessConfig(kind=kind)), f"{name} defaults drifted from DatlanConfig"
     with pytest.raises(ValueError, match="initial_value"):
         DatlanConfig(initial_value="max")
+    with pytest.raises(ValueError, match="initial_border"):
+        DatlanConfig(initial_border="all")

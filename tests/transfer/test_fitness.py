@@ -40,3 +40,36 @@ def test_config_checks():
         FitnessConfig(kind="reward")
     with pytest.raises(ValueError, match="theta"):
         FitnessConfig(theta=-1)
+
+
+def test_matching_and_trajectory_fitness_admit_different_skills():
+    # Four rooms in a 2 x 2 grid; the source region graph is the ring 0-1, 0-2, 1-3, 2-3.
+    # The target rewires the rooms: room 0 joins only the diagonal room 3 and room 1 also joins
+    # room 2 (0-3 and 1-2 are no source edges); its room 3 is small, 4 of 40 samples where the
+    # source had a quarter.
+    source_labels = np.repeat([0, 1, 2, 3], 10)
+    target_labels = np.repeat([0, 1, 2, 3], [12, 12, 12, 4])
+    edges = [[0, 1], [0, 2], [1, 3], [2, 3]]
+    frm = [0, 0, 0, 1, 1, 2, 3, 3, 3]
+    to = [3, 3, 3, 3, 2, 3, 1, 2, 0]
+    mf = matching_fitness(source_labels, target_labels, [0, 1, 2, 3])
+    tf = trajectory_fitness(frm, to, edges, [0, 1, 2, 3])
+    assert mf == pytest.approx([1.2, 1.2, 1.2, 0.4])
+    assert tf == pytest.approx([0.0, 1 / 2, 1.0, 2 / 3])
+    # Matching admits room 0 (big enough) and refuses room 3 (too small); trajectory does the
+    # opposite (room 0's crossings contradict the source graph, room 3's mostly follow it).
+    assert admissible(mf, 0.5).tolist() == [True, True, True, False]
+    assert admissible(tf, 0.5).tolist() == [False, True, True, True]
+
+
+def test_both_fitness_rules_admit_every_skill_when_the_target_keeps_the_rooms_and_their_graph():
+    # S1's situation (docs/diagnosis_transfer.md): moving doorways keeps each room's size and
+    # which rooms are joined, so both ratios stay near 1 and theta = 0.5 admits every skill.
+    labels = np.repeat([0, 1, 2, 3], [25, 34, 31, 13])
+    target = np.repeat([0, 1, 2, 3], [24, 34, 31, 11])
+    edges = [[0, 1], [0, 2], [1, 3], [2, 3]]
+    frm, to = [0, 0, 1, 1, 2, 2, 3, 3], [1, 2, 0, 3, 0, 3, 1, 2]
+    mf = matching_fitness(labels, target, [0, 1, 2, 3])
+    tf = trajectory_fitness(frm, to, edges, [0, 1, 2, 3])
+    assert not np.allclose(mf, tf)
+    assert admissible(mf, 0.5).all() and admissible(tf, 0.5).all()
