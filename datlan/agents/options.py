@@ -73,8 +73,8 @@ import numpy as np
 from numba import njit
 
 from datlan.agents.runner import Trajectory, Transitions
-from datlan.agents.sarsa import feature_table
-from datlan.envs.core import env_reset, env_scale, env_state_index, env_step
+from datlan.agents.sarsa import feature_table, repeat_cycle
+from datlan.envs.core import FOURROOM, env_reset, env_scale, env_state_index, env_step
 from datlan.envs.world import World
 from datlan.features.fourier import FourierBasis, fourier_features
 from datlan.skills.connectivity import ConnectivityGraph
@@ -988,15 +988,40 @@ def run_episodes(
 
 
 @njit(cache=True)
+def _n_best(q, n):
+    """How many of ``q[:n]`` equal their maximum, counted as :func:`_greedy_choice` and
+    :func:`_greedy_of` count ties (more than one: they drew from the generator)."""
+    best = -np.inf
+    n_ties = 0
+    for i in range(n):
+        if q[i] > best:
+            best = q[i]
+            n_ties = 1
+        elif q[i] == best:
+            n_ties += 1
+    return n_ties
+
+
+@njit(cache=True)
 def greedy_rollout(
     params, lookup, options, top_w, top, opt, max_option_steps, interrupt, episode, start, max_steps, rng, noise,
-    out_states, out_actions, out_rewards, out_choices,
+    out_states, out_actions, out_rewards, out_choices, closed_form,
 ):
     """A greedy episode (no learning) from ``start``, options selectable as at ``episode``.
 
     ``top``, ``opt``: :class:`BasisArrays`. Fills ``out_states`` (max_steps + 1, d), and
     ``out_actions``, ``out_rewards``, ``out_choices`` (max_steps,) with the primitive action,
-    reward and running choice of each step; returns ``(T, done)``.
+    reward and running choice of each step; returns ``(T, done, closed_from)``.
+
+    ``closed_form`` (Four Room only: deterministic moves that draw nothing, regions a table of
+    states): at a top-level decision everything that follows is a function of the state alone
+    (the choice, the option's actions, its ending by region, timeout or interruption), unless a
+    tie draws from ``rng``. So when a decision is made in a state where an earlier decision, at
+    step ``j``, was made, and no choice or option action since ``j`` was a tie, the episode
+    repeats steps ``j .. t - 1`` until the cap; steps ``closed_from = t .. max_steps - 1`` are
+    filled by repeating them (:func:`datlan.agents.sarsa.repeat_cycle`) instead of being run
+    (``closed_from = -1``: the episode ran to its end). The arrays, ``(T, done)`` and the
+    generator's state are those of the full run (tests/agents/test_options.py).
     """
     n_actions = params.n_actions
     n_choices = n_actions + options.source.shape[0]
@@ -1010,19 +1035,38 @@ def greedy_rollout(
     k_index = np.empty(k, dtype=np.int64)
     k_sq = np.empty(k)
     votes = np.empty(max(lookup.n_regions, 1), dtype=np.int64)
+    loops = closed_form and params.kind == FOURROOM
+    seen = np.full(params.walls.size * params.n_headings if loops else 0, -1, dtype=np.int64)  # last decision step
+    ties_before = np.empty(max_steps + 1 if loops else 0, dtype=np.int64)  # ties drawn before step t
+    ties = 0
     out_states[0] = start
     t = 0
     done = False
     sourced = _sourced_regions(options, lookup.n_regions)
     region = _observe(params, lookup, out_states[0], x, top, opt, sourced, phi, psi, u, k_index, k_sq, votes)
     while t < max_steps and not done:
+        if loops:
+            index = env_state_index(params, out_states[t])
+            first = seen[index]
+            if first >= 0 and ties_before[first] == ties:
+                repeat_cycle(first, t, max_steps, out_states, out_actions, out_rewards)
+                for m in range(t, max_steps):
+                    out_choices[m] = out_choices[m - (t - first)]
+                return max_steps, False, t
+            seen[index] = t
+            ties_before[t] = ties
         n_avail = _available(options, region, episode, n_actions, avail)
         choice = _greedy_choice(top_w, phi, avail, n_avail, q_buf, rng)
+        ties += _n_best(q_buf, n_avail) > 1
         running = choice - n_actions
         start_region = region
         duration = 0
         while True:
-            action = choice if running < 0 else _greedy_action(options.weights[running], psi, q_buf, rng)
+            if running < 0:
+                action = choice
+            else:
+                action = _greedy_action(options.weights[running], psi, q_buf, rng)
+                ties += _n_best(q_buf, n_actions) > 1
             reward, done = env_step(params, out_states[t], action, rng, noise, out_states[t + 1])
             out_actions[t] = action
             out_rewards[t] = reward
@@ -1036,7 +1080,7 @@ def greedy_rollout(
                 n_avail = _available(options, region, episode, n_actions, avail)
                 if _dot(top_w[choice], phi) < _best_value(top_w, phi, avail, n_avail, q_buf):
                     break
-    return t, done
+    return t, done, -1
 
 
 @njit(cache=True)
@@ -1133,17 +1177,22 @@ class Engine:
         return returns, steps, option_steps
 
     def rollout(self, top: TopLevel, options: OptionSet, start: np.ndarray, rng: np.random.Generator, *,
-                episode: int, noise: bool = False, max_steps: int | None = None) -> tuple[Trajectory, np.ndarray]:
-        """A greedy episode from ``start``: the trajectory and the running choice of each step (T,)."""
+                episode: int, noise: bool = False, max_steps: int | None = None,
+                closed_form: bool = True) -> tuple[Trajectory, np.ndarray]:
+        """A greedy episode from ``start``: the trajectory and the running choice of each step (T,).
+
+        ``closed_form=False`` runs a looping Four Room episode out instead of repeating its
+        cycle (the same result; :func:`greedy_rollout`)."""
         cap = self.world.max_steps if max_steps is None else int(max_steps)
         states = np.empty((cap + 1, self.world.state_dim))  # (T + 1, d)
         actions = np.empty(cap, dtype=np.int64)
         rewards = np.empty(cap)
         choices = np.empty(cap, dtype=np.int64)
-        n, done = greedy_rollout(
+        n, done, _ = greedy_rollout(
             self.world.params, self.lookup, options, top.weights, self.top_arrays_, self.option_arrays_,
             self.config.max_option_steps,
             self.config.interrupt, int(episode), np.asarray(start, dtype=np.float64), cap, rng, noise, states, actions, rewards, choices,
+            closed_form,
         )
         trajectory = Trajectory(states[: n + 1].copy(), actions[:n].copy(), rewards[:n].copy(), bool(done))
         return trajectory, choices[:n].copy()

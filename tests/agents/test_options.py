@@ -283,3 +283,90 @@ def test_a_run_in_two_calls_learns_what_one_call_learns():
         assert a.tobytes() == np.concatenate(b).tobytes()
     assert whole[2].sum() > 0  # options ran
     assert one_o.weights.tobytes() == two_o.weights.tobytes() and one_t.weights.tobytes() == two_t.weights.tobytes()
+
+
+def _rollouts(engine, top, options, starts, seed, episode, cap):
+    """Closed-form and full greedy episodes from ``starts`` (one generator each, as an
+    evaluation runs them): asserts they agree and returns where each closed form began."""
+    from datlan.agents.options import greedy_rollout
+
+    fast_rng, full_rng = np.random.default_rng(seed), np.random.default_rng(seed)
+    began = []
+    for start in starts:
+        runs = []
+        for rng, closed_form in ((fast_rng, True), (full_rng, False)):
+            states, actions = np.empty((cap + 1, engine.world.state_dim)), np.empty(cap, dtype=np.int64)
+            rewards, choices = np.empty(cap), np.empty(cap, dtype=np.int64)
+            n, done, closed_from = greedy_rollout(
+                engine.world.params, engine.lookup, options, top.weights, engine.top_arrays_, engine.option_arrays_,
+                engine.config.max_option_steps, engine.config.interrupt, episode, np.asarray(start, dtype=np.float64),
+                cap, rng, False, states, actions, rewards, choices, closed_form)
+            runs.append(((n, done), states[: n + 1], actions[:n], rewards[:n], choices[:n], closed_from))
+        (fast, full) = runs
+        assert fast[0] == full[0] and full[-1] == -1
+        for a, b in zip(fast[1:5], full[1:5]):
+            assert np.array_equal(a, b)
+        began.append(fast[-1])
+    assert fast_rng.bit_generator.state == full_rng.bit_generator.state
+    return np.array(began)
+
+
+def test_closed_form_of_an_option_that_bumps_a_wall_until_its_timeout(classic):
+    """One option chosen wherever it is available; its policy is 'north'. From a start in its
+    region whose column runs north to a wall inside the region, the option bumps the wall until
+    its timeout; the next decision is at the wall cell, and so is the one after it: the cycle is
+    one option run, and the closed form starts at the third decision."""
+    world, tr, graph, regions, engine = classic
+    options, top = _fresh(engine, regions)
+    o, steps = 0, engine.config.max_option_steps
+    constant = np.flatnonzero((engine.top_basis.coefficients_ == 0).all(axis=1))[0]
+    option_constant = np.flatnonzero((engine.option_basis.coefficients_ == 0).all(axis=1))[0]
+    top.weights[world.n_actions + o, constant] = 100.0        # outside its region the primitives tie
+    options.weights[o, 0, option_constant] = 1.0              # north, untied
+    walls, goal = world.params.walls, tuple(world.params.goal)
+    starts, expected = [], []
+    for state in world.all_states():
+        row, col = int(state[0]), int(state[1])
+        column = [(r, col) for r in range(row, 0, -1) if not walls[r, col]]
+        column = column[: next((i for i in range(1, len(column)) if column[i][0] != column[i - 1][0] - 1), len(column))]
+        d = len(column) - 1
+        inside = all(engine.regions(np.array(c, float))[0] == options.source[o] for c in column)
+        if inside and goal not in column and d < steps:
+            starts.append(state)
+            expected.append(2 * steps if d > 0 else steps)
+    assert len(starts) > 5
+    began = _rollouts(engine, top, options, starts, 0, 10**6, 300)
+    np.testing.assert_array_equal(began, expected)
+
+
+@pytest.mark.parametrize("interrupt, max_option_steps", [(False, 20), (True, 20), (False, 3), (True, 5)])
+def test_closed_form_equals_the_full_run_for_random_and_tied_policies(classic, interrupt, max_option_steps):
+    world, tr, graph, regions, engine = classic
+    engine = Engine(world, engine.top_basis, engine.option_basis, engine.lookup,
+                    dataclasses.replace(engine.config, interrupt=interrupt, max_option_steps=max_option_steps))
+    constant = np.flatnonzero((engine.top_basis.coefficients_ == 0).all(axis=1))[0]
+    rng = np.random.default_rng(1)
+    closed = 0
+    for trial in range(6):
+        options, top = _fresh(engine, regions)
+        top.weights[:] = rng.normal(size=top.weights.shape)
+        top.weights[world.n_actions:, constant] += 2.0  # options are chosen often
+        options.weights[:] = rng.normal(size=options.weights.shape)
+        if trial % 3 == 2:
+            options.weights[:, 1] = options.weights[:, 0]  # options' north and south tie: draws
+        began = _rollouts(engine, top, options, world.eval_starts[::6], trial, 10**6, 400)
+        closed += (began >= 0).sum()
+    assert closed > 0
+
+
+def test_closed_form_equals_the_full_run_for_a_learned_engine(classic):
+    world, tr, graph, regions, engine = classic
+    options, top = _fresh(engine, regions)
+    engine.replay(options, tr, passes=1)
+    engine.run(top, options, np.random.default_rng(3), first_episode=0, n_episodes=8)
+    began = _rollouts(engine, top, options, world.eval_starts, 4, 8, 2000)
+    assert (began >= 0).any()
+    trajectory, choices = engine.rollout(top, options, world.eval_starts[0], np.random.default_rng(4), episode=8)
+    full, full_choices = engine.rollout(top, options, world.eval_starts[0], np.random.default_rng(4), episode=8,
+                                        closed_form=False)
+    assert np.array_equal(trajectory.states, full.states) and np.array_equal(choices, full_choices)
