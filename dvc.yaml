@@ -269,10 +269,13 @@ stages:
         - stages/_common.py
         - datlan/config.py
         - datlan/metrics
+        - datlan/envs
         - datlan/io
         - conf/config.yaml
         - conf/profile
         - conf/scenario/${key}.yaml
+        - conf/env/${item.target}.yaml
+        - conf/env/${item.family}_base.yaml
         - conf/metrics
         - ${paths.target}/${key}
         - ${paths.baselines}/${item.target}
@@ -304,6 +307,7 @@ stages:
       - ${paths.skills}
       - ${paths.samples}
       - ${paths.dann}
+      - ${paths.knn}
     outs:
       - ${paths.reports}/README.md:
           cache: false

@@ -8,6 +8,8 @@ Glossary (paper section 5, Tables 1-3):
 - ``SuccessTarget``, ``learned_by_steps``, ``learned_by_victory``: whether a run learned;
   ``censor``, ``censored_superiority``, ``censored_rank_test``: interactions where some runs
   did not (docs/metrics.md, "Learned runs").
+- ``scenario_room_accuracy``: does the DANN assign target cells to the source skill of their room
+  (docs/metrics.md, "DANN room accuracy").
 """
 
 from datlan.metrics.config import PERFORMANCE_MEASURES, MetricsConfig
@@ -30,6 +32,7 @@ from datlan.metrics.learning import (
     moving_average,
     total_interactions,
 )
+from datlan.metrics.skills import ROOM_ACCURACY_COLUMNS, region_rooms, room_accuracy, scenario_room_accuracy
 from datlan.metrics.summary import (
     METRIC_COLUMNS,
     CurveBatch,
@@ -66,6 +69,10 @@ __all__ = [
     "censor",
     "censored_superiority",
     "censored_rank_test",
+    "ROOM_ACCURACY_COLUMNS",
+    "region_rooms",
+    "room_accuracy",
+    "scenario_room_accuracy",
     "SeedSummary",
     "t_interval",
     "bootstrap_interval",

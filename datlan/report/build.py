@@ -20,6 +20,7 @@ from matplotlib.figure import Figure
 
 from datlan.metrics import (
     MetricsConfig,
+    t_interval,
     interaction_shares,
     learning_curve_bands,
     metrics_json,
@@ -40,13 +41,14 @@ from datlan.report.page import describe_run, report_page
 from datlan.report.tables import (
     ComparisonTable,
     comparison_table,
+    format_mean_std,
     format_number,
     latex_table,
     markdown_table,
     share_table,
 )
 
-__all__ = ["EmbeddingInput", "MethodScenario", "Report", "dvc_curves", "build_report"]
+__all__ = ["EmbeddingInput", "MethodScenario", "Report", "dvc_curves", "room_accuracy_table", "build_report"]
 
 
 @dataclass(frozen=True)
@@ -87,6 +89,7 @@ class MethodScenario:
     scenario: str
     regions: Sequence[RegionMap | RegionScatter] = ()
     embedding: EmbeddingInput | None = None
+    seed: int | None = None  # the seed the region maps and the embedding show
 
 
 @dataclass(frozen=True)
@@ -157,6 +160,58 @@ def _share_display(
     return header, rows
 
 
+def room_accuracy_table(frame: pd.DataFrame) -> tuple[pd.DataFrame, list[str], list[list[str]]]:
+    """Per scenario: room accuracy of the kept and of all target samples, mean ± std over seeds.
+
+    Parameters
+    ----------
+    frame : DataFrame
+        :func:`datlan.metrics.scenario_room_accuracy` rows of every Four Room scenario.
+
+    Returns
+    -------
+    (summary, header, rows)
+        ``summary`` has columns ``scenario, kept_mean, kept_std, kept_n, all_mean, all_std, all_n,
+        n_seeds, kept_samples`` (mean kept samples per seed); header and rows are formatted (%).
+    """
+    records = []
+    for scenario, group in frame.groupby("scenario", sort=True):
+        record: dict = {"scenario": scenario}
+        for name in ("kept", "all"):
+            stat = t_interval(group[name].to_numpy(dtype=np.float64), 0.95)
+            record.update({f"{name}_mean": float(stat.mean), f"{name}_std": float(stat.std), f"{name}_n": int(stat.n)})
+        record["n_seeds"] = int(len(group))
+        record["kept_samples"] = float(group["n_kept"].mean())
+        record["all_samples"] = float(group["n_all"].mean())
+        records.append(record)
+    summary = pd.DataFrame.from_records(records, columns=[
+        "scenario", "kept_mean", "kept_std", "kept_n", "all_mean", "all_std", "all_n", "n_seeds", "kept_samples",
+        "all_samples"])
+    header = ["Scenario", "Kept samples (KNN filter on), %", "All target samples (filter off), %", "Seeds",
+              "Samples per seed (kept / all)"]
+    rows = []
+    for r in summary.to_dict("records"):
+
+        def pct(name: str) -> str:
+            text = format_mean_std(100 * r[f"{name}_mean"], 100 * r[f"{name}_std"])
+            return text if r[f"{name}_n"] == r["n_seeds"] else f"{text} ({r[f'{name}_n']}/{r['n_seeds']})"
+
+        rows.append([r["scenario"], pct("kept"), pct("all"), str(r["n_seeds"]),
+                     f"{format_number(r['kept_samples'])} / {format_number(r['all_samples'])}"])
+    return summary, header, rows
+
+
+def _accuracy_title(frame: pd.DataFrame | None, scenario: str, seed: int | None) -> str:
+    if frame is None or seed is None:
+        return ""
+    row = frame[(frame["scenario"] == scenario) & (frame["seed"] == seed)]
+    if row.empty:
+        return ""
+    kept, every = float(row["kept"].iloc[0]), float(row["all"].iloc[0])
+    shown = "—" if np.isnan(kept) else f"{100 * kept:.0f}%"
+    return f"; room accuracy, seed {seed}: kept {shown}, all {100 * every:.0f}%"
+
+
 def build_report(
     curves: pd.DataFrame,
     per_seed: pd.DataFrame,
@@ -164,6 +219,7 @@ def build_report(
     config: ReportConfig,
     method: Sequence[MethodScenario] = (),
     metrics_doc: str = "../docs/metrics.md",
+    room_accuracy: pd.DataFrame | None = None,
 ) -> Report:
     """Tables 1-3, the sample-efficiency table, every figure, the CSV curves and the report page.
 
@@ -181,6 +237,9 @@ def build_report(
         Region maps and embeddings per scenario; scenarios without them get no method figures.
     metrics_doc : str
         Link from the page to the metric definitions.
+    room_accuracy : DataFrame, optional
+        :func:`datlan.metrics.scenario_room_accuracy` rows (Four Room scenarios): the room-accuracy
+        table, and each regions figure's title gives its seed's values.
 
     Returns
     -------
@@ -213,6 +272,18 @@ def build_report(
     texts[f"{stem}.tex"] = latex_table(share_header, share_rows, "Interactions as a share of SARSA's", "tab:shares")
     table_files["interaction_shares"] = [f"{stem}.csv", f"{stem}.tex"]
 
+    accuracy_rows = None
+    if room_accuracy is not None and not room_accuracy.empty:
+        accuracy, accuracy_header, accuracy_rows = room_accuracy_table(room_accuracy)
+        stem = f"{config.table_dir}/room_accuracy"
+        texts[f"{stem}.md"] = markdown_table(accuracy_header, accuracy_rows)
+        texts[f"{stem}.csv"] = accuracy.to_csv(index=False, lineterminator="\n")
+        texts[f"{stem}.tex"] = latex_table(accuracy_header, accuracy_rows,
+                                           "DANN room accuracy: target samples assigned to the skill of their room",
+                                           "tab:room_accuracy")
+        table_files["room_accuracy"] = [f"{stem}.csv", f"{stem}.tex"]
+        accuracy_rows = (accuracy_header, accuracy_rows)
+
     for name, frame in dvc_curves(bands).items():
         texts[f"{config.curve_dir}/{name}.csv"] = frame.to_csv(index=False, lineterminator="\n")
     texts["metrics.json"] = json.dumps(metrics_json(summary), indent=2, sort_keys=True, allow_nan=False) + "\n"
@@ -236,7 +307,8 @@ def build_report(
     for item in method:
         if item.regions:
             key = f"regions_{item.scenario}"
-            figures[key] = region_maps_figure(item.regions, size, dpi, title=f"{item.scenario}: accessible regions")
+            title = f"{item.scenario}: accessible regions{_accuracy_title(room_accuracy, item.scenario, item.seed)}"
+            figures[key] = region_maps_figure(item.regions, size, dpi, title=title)
             captions[key] = f"{item.scenario}: source regions and target cells by DANN-assigned skill"
         if item.embedding is not None:
             key = f"embedding_{item.scenario}"
@@ -254,6 +326,7 @@ def build_report(
         table_files=table_files,
         metrics_doc=metrics_doc,
         significance_level=config.significance_level,
+        room_accuracy=accuracy_rows,
     )
     texts["README.md"] = page
     return Report(

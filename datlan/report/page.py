@@ -101,6 +101,7 @@ def report_page(
     table_files: Mapping[str, Sequence[str]],
     metrics_doc: str,
     significance_level: float,
+    room_accuracy: tuple[list[str], list[list[str]]] | None = None,
 ) -> str:
     """The markdown of ``reports/README.md``.
 
@@ -119,6 +120,8 @@ def report_page(
         Relative link to the metric definitions (``docs/metrics.md``).
     significance_level : float
         Level of the tests behind the "significant" column, stated on the page.
+    room_accuracy : (header, rows), optional
+        The formatted DANN room-accuracy table (Four Room scenarios).
     """
     outcomes = claim_outcomes(tables)
     held = [o for o in outcomes if o.ours == HOLDS]
@@ -154,7 +157,8 @@ def report_page(
         "convergence compare every run instead, a run that did not learn ranked as needing more interactions than "
         "any run that did: such a claim holds when a run of the claimed winner needs fewer than a run of the other "
         "with probability above 1/2 (ties count half), and is significant by a one-sided Mann-Whitney test on "
-        "those ranks (Gehan's test for this censoring; its smallest p-value with n seeds per agent is 1/C(2n, n), 0.05 for 3 seeds).",
+        "those ranks (Gehan's test for this censoring; its smallest p-value with n seeds per agent is "
+        "1/C(2n, n), 0.05 for 3 seeds).",
         "",
     ]
     for table in tables:
@@ -172,6 +176,23 @@ def report_page(
         markdown_table(header, rows),
         links,
         "",
+    ]
+    if room_accuracy is not None:
+        header, rows = room_accuracy
+        links = " · ".join(f"[{link.rsplit('.', 1)[-1]}]({link})" for link in table_files.get("room_accuracy", ()))
+        lines += [
+            "## Does the DANN find the right skills? Room accuracy",
+            "",
+            "Share of target samples whose DANN-assigned source skill (region) lies in the sample's room, "
+            "rooms numbered alike in every world and a region's room the majority room of its cells "
+            "(paper section 4.2); mean ± std over seeds, for the samples the KNN filter kept and for all "
+            f"target samples (filter off). Definitions: [{metrics_doc}]({metrics_doc}).",
+            "",
+            markdown_table(header, rows),
+            links,
+            "",
+        ]
+    lines += [
         "## Figures",
         "",
     ]

@@ -98,7 +98,7 @@ def synthetic_method() -> list[MethodScenario]:
     embedding = EmbeddingInput(features=features, domain=np.repeat([0, 1], 40), skill=rng.integers(0, 4, 80))
     grid = [RegionMap("source env1", walls, cells, rooms, goal=(6, 6)), RegionMap("target env2", walls, cells, rooms)]
     points = RegionScatter("target game2", rng.uniform(0, 13, (50, 2)), rng.integers(0, 3, 50))
-    return [MethodScenario("S1", grid, embedding), MethodScenario("S5", [points], None)]
+    return [MethodScenario("S1", grid, embedding, seed=0), MethodScenario("S5", [points], None)]
 
 
 @pytest.fixture(scope="session")

@@ -78,3 +78,29 @@ def test_same_input_same_bytes(run, metrics_config, report_config, method, repor
         (b,) = save_figure(first[path], (tmp_path / "b").with_suffix(suffix), dpi=kwargs["dpi"])
         assert a.read_bytes() == b.read_bytes(), path
     assert np.isfinite(float(json.loads(report.texts["metrics.json"])["S1"]["gsl"]["return"]["mean"]))
+
+
+def test_room_accuracy_table_and_figure_title(run, metrics_config, report_config, method):
+    import pandas as pd
+
+    from datlan.report.build import room_accuracy_table
+
+    curves, per_seed = run
+    accuracy = pd.DataFrame({"scenario": ["S1", "S1", "S2", "S2"], "seed": [0, 1, 0, 1],
+                             "kept": [0.9, 0.7, float("nan"), 0.5], "all": [0.6, 0.4, 0.25, 0.25],
+                             "n_kept": [10, 20, 0, 4], "n_all": [100, 100, 50, 50]})
+    summary, header, rows = room_accuracy_table(accuracy)
+    s1 = summary.set_index("scenario").loc["S1"]
+    assert s1["kept_mean"] == pytest.approx(0.8) and s1["all_mean"] == pytest.approx(0.5)
+    assert s1["kept_std"] == pytest.approx(np.std([0.9, 0.7], ddof=1)) and s1["kept_samples"] == 15.0
+    assert rows[0][:3] == ["S1", "80.00 ± 14.14", "50.00 ± 14.14"]
+    assert rows[1][1] == "50.00 (1/2)"  # S2 seed 0 kept nothing: one seed has a kept accuracy
+    report = build_report(curves, per_seed, metrics_config, report_config, method, room_accuracy=accuracy)
+    page = report.texts["README.md"]
+    assert "## Does the DANN find the right skills? Room accuracy" in page and "80.00 ± 14.14" in page
+    assert {"tables/room_accuracy.md", "tables/room_accuracy.csv", "tables/room_accuracy.tex"} <= set(report.texts)
+    title = report.figures["figures/regions_S1"].texts[0].get_text()
+    assert title.endswith("room accuracy, seed 0: kept 90%, all 60%"), title
+    # without the table, no section and the plain title
+    plain = build_report(curves, per_seed, metrics_config, report_config, method)
+    assert "Room accuracy" not in plain.texts["README.md"] and "tables/room_accuracy.md" not in plain.texts
