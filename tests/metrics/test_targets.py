@@ -1,0 +1,49 @@
+"""What success is per world (compute_metrics' success_target), checked against an independent BFS."""
+
+import numpy as np
+
+from datlan.envs import make_env
+from datlan.envs.combat import CombatConfig
+from datlan.envs.fourroom import FourRoomConfig
+from datlan.envs.layout import shortest_path_lengths
+from datlan.metrics import STEPS, VICTORY
+from stages.compute_metrics import success_target
+
+CLASSIC = "\n".join([
+    "#############",
+    "#.....#.....#",
+    "#.....#.....#",
+    "#...........#",
+    "#.....#.....#",
+    "#.....#.....#",
+    "##.####.....#",
+    "#.....###G###",
+    "#.....#.....#",
+    "#.....#.....#",
+    "#...........#",
+    "#.....#.....#",
+    "#############",
+])
+
+
+def test_four_room_target_is_the_mean_shortest_path_over_each_start_set():
+    world = make_env(FourRoomConfig(name="classic", layout=CLASSIC, n_eval_starts=8))
+    target = success_target(world)
+    dist = shortest_path_lengths(world.layout)  # (H, W), north/south/west/east moves
+    cells = world.start_states.astype(int)
+    evals = world.eval_starts.astype(int)
+    assert target.kind == STEPS
+    assert target.optimal_steps == np.mean(dist[cells[:, 0], cells[:, 1]])  # learning starts: every free cell
+    assert target.optimal_eval_steps == np.mean(dist[evals[:, 0], evals[:, 1]])  # the 8 evaluation starts
+    assert target.optimal_steps != target.optimal_eval_steps
+
+
+def test_oriented_paths_count_the_turns():
+    plain = success_target(make_env(FourRoomConfig(name="classic", layout=CLASSIC)))
+    oriented = success_target(make_env(FourRoomConfig(name="classic", layout=CLASSIC, oriented=True)))
+    assert oriented.optimal_steps > plain.optimal_steps
+
+
+def test_combat_target_is_victory():
+    world = make_env(CombatConfig(name="game1", enemies=((3.0, 10.0),)))
+    assert success_target(world).kind == VICTORY
