@@ -15,6 +15,13 @@ vars:
       env3: fourroom
       env4: fourroom
       env5: fourroom
+      # The large set (docs/worlds.md, "The large set"): the 23x23-27x27 worlds of before issue 16,
+      # which the order-5 learner cannot represent; scenarios L1-L4 show where the method breaks.
+      large_env1: fourroom
+      large_env2: fourroom
+      large_env3: fourroom
+      large_env4: fourroom
+      large_env5: fourroom
       game1: combat
       game2: combat
       game3: combat
@@ -24,6 +31,7 @@ vars:
     # Source environments: learned once, shared by the scenarios that transfer from them (SPEC 1).
     sources:
       env1: fourroom
+      large_env1: fourroom
       game1: combat
       game3: combat
       game5: combat
@@ -33,11 +41,20 @@ vars:
       env3: fourroom
       env4: fourroom
       env5: fourroom
+      large_env2: fourroom
+      large_env3: fourroom
+      large_env4: fourroom
+      large_env5: fourroom
       game2: combat
       game4: combat
       game6: combat
-    # The scenarios of conf/scenario/ (tests/pipeline/test_dvc.py checks they agree).
+    # The scenarios of conf/scenario/ (tests/pipeline/test_dvc.py checks they agree), in that
+    # folder's (sorted) order: L1-L4 are S1-S4 on the large set.
     scenarios:
+      L1: {source: large_env1, target: large_env2, family: fourroom}
+      L2: {source: large_env1, target: large_env3, family: fourroom}
+      L3: {source: large_env1, target: large_env4, family: fourroom}
+      L4: {source: large_env1, target: large_env5, family: fourroom}
       S1: {source: env1, target: env2, family: fourroom}
       S2: {source: env1, target: env3, family: fourroom}
       S3: {source: env1, target: env4, family: fourroom}

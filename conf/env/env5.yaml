@@ -1,4 +1,6 @@
-# Four Room env5: oriented agent (row, col, heading; forward/backward/turn left/turn right) on a 21x25 layout of its own; target of S4.
+# Four Room env5: the oriented agent (row, col, heading; forward/backward/turn left/turn right) on env1's plan
+# stretched to a 12x11 grid, a layout of its own; target of S4. Of the non-square grids 11-15 a side, the
+# one meeting both criteria with the highest fit reach (docs/worlds.md, "Choosing the layouts").
 # Layout: '#' wall, '.' free, 'G' goal; (row, col) from 0 at the top-left character.
 defaults:
   - fourroom_base
@@ -7,24 +9,15 @@ defaults:
 name: env5
 oriented: true
 layout: |
-  #########################
-  #...........#...........#
-  #...........#...........#
-  #...........#...........#
-  #.......................#
-  #...........#...........#
-  #...........#...........#
-  #...........#...........#
-  #...........#...........#
-  #####.#######...........#
-  #...........#...........#
-  #...........######.######
-  #...........#...........#
-  #...........#...........#
-  #...........#...........#
-  #.......................#
-  #...........#.......G...#
-  #...........#...........#
-  #...........#...........#
-  #...........#...........#
-  #########################
+  ###########
+  #....#....#
+  #....#....#
+  #.........#
+  #....#....#
+  #....#....#
+  ##.#####.##
+  #....#...G#
+  #....#....#
+  #.........#
+  #....#....#
+  ###########

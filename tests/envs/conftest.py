@@ -12,7 +12,8 @@ from omegaconf import OmegaConf
 from datlan.envs import make_env
 
 CONF = Path(__file__).resolve().parents[2] / "conf"
-FOURROOM_NAMES = ("classic", "env1", "env2", "env3", "env4", "env5")
+FOURROOM_NAMES = ("classic", "env1", "env2", "env3", "env4", "env5",
+                  "large_env1", "large_env2", "large_env3", "large_env4", "large_env5")
 COMBAT_NAMES = ("game1", "game2", "game3", "game4", "game5", "game6")
 
 

@@ -55,16 +55,16 @@ def test_goal_bonus_alternative_of_the_paper_text():
 def test_oriented_agent_turns_and_moves_along_its_heading():
     env = world("env5")
     assert env.action_names == ("forward", "backward", "turn_left", "turn_right")
-    state = np.array([5.0, 5.0, 0.0])  # facing north
-    assert env.step(state, LEFT)[0].tolist() == [5.0, 5.0, 3.0]  # west
-    assert env.step(state, RIGHT)[0].tolist() == [5.0, 5.0, 1.0]  # east
+    state = np.array([3.0, 3.0, 0.0])  # facing north, free cells on all four sides
+    assert env.step(state, LEFT)[0].tolist() == [3.0, 3.0, 3.0]  # west
+    assert env.step(state, RIGHT)[0].tolist() == [3.0, 3.0, 1.0]  # east
     assert env.step(state, LEFT)[1] == -1.0
-    expected = {0: [4.0, 5.0], 1: [5.0, 6.0], 2: [6.0, 5.0], 3: [5.0, 4.0]}
+    expected = {0: [2.0, 3.0], 1: [3.0, 4.0], 2: [4.0, 3.0], 3: [3.0, 2.0]}
     for heading, cell in expected.items():
-        s = np.array([5.0, 5.0, heading])
+        s = np.array([3.0, 3.0, heading])
         assert env.step(s, FORWARD)[0].tolist() == cell + [heading]
         back = env.step(s, BACKWARD)[0][:2]
-        assert (back - 5.0).tolist() == (5.0 - np.array(cell)).tolist()
+        assert (back - 3.0).tolist() == (3.0 - np.array(cell)).tolist()
     corner = np.array([1.0, 1.0, 0.0])
     next_state, reward, _ = env.step(corner, FORWARD)
     assert next_state.tolist() == corner.tolist() and reward == -10.0
@@ -109,7 +109,8 @@ def test_eval_starts_subset_is_spread_and_fixed():
 def test_scale_maps_free_cells_to_unit_square():
     env = world("env4")
     x = env.scale(env.all_states())
-    assert x.min() == 0.0 and x.max() == 1.0 and x.shape == (580, 2)
+    assert x.min() == 0.0 and x.max() == 1.0 and x.shape == (len(env.layout.free_cells()), 2)
+    assert env.layout.shape != world("env1").layout.shape  # another state range than the source
 
 
 def test_outcome_checks_its_arguments():

@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
 from scipy import ndimage
 
 from conftest import world
 from datlan.envs.layout import parse_layout, shortest_path_lengths
+from datlan.envs.rooms import DOORWAY, room_labels
 
 
 def test_parse_small_layout():
@@ -65,11 +67,16 @@ def doorways(layout) -> set[tuple[int, int]]:
     return cells
 
 
-@pytest.mark.parametrize("name", ["classic", "env1", "env2", "env3", "env4", "env5"])
+@pytest.mark.parametrize("name", ["classic", "env1", "env2", "env3", "env4", "env5",
+                                  "large_env1", "large_env2", "large_env3", "large_env4", "large_env5"])
 def test_four_rooms_joined_by_four_doorways(name):
+    """Four doorways (room_labels'), and closing them, checked with scipy, leaves four rooms.
+
+    Every doorway is a one-cell passage; in env3 the gaps beside an obstacle are one-cell
+    passages too, but they lead around it and separate nothing."""
     layout = world(name).layout
-    doors = doorways(layout)
-    assert len(doors) == 4
+    doors = {tuple(c) for c in np.argwhere(room_labels(layout) == DOORWAY).tolist()}
+    assert len(doors) == 4 and doors <= doorways(layout)
     free = ~layout.walls
     assert ndimage.label(free)[1] == 1  # every cell reaches the goal
     closed = free.copy()
@@ -78,14 +85,10 @@ def test_four_rooms_joined_by_four_doorways(name):
     assert ndimage.label(closed)[1] == 4
 
 
-def test_scenario_layouts_differ_as_spec_says():
-    env1, env2, env3, env4, env5 = (world(f"env{i}").layout for i in range(1, 6))
-    assert len(env1.free_cells()) >= 400
-    # S1: same walls except the doorways
-    assert env2.shape == env1.shape and doorways(env2).isdisjoint(doorways(env1))
-    # S2: env1 plus obstacles inside rooms, same doorways and goal
-    assert (env3.walls >= env1.walls).all() and env3.walls.sum() > env1.walls.sum()
-    assert doorways(env3) == doorways(env1) and env3.goal == env1.goal
-    # S3: a different grid size; S4: a layout of its own
-    assert env4.shape != env1.shape
-    assert env5.shape != env1.shape
+def test_env1_is_classic_with_the_goal_in_a_room():
+    """docs/worlds.md: env1 keeps Sutton, Precup & Singh's walls and hallways; its goal is inside
+    the south-east room instead of in the hallway (7, 9). The other relations between the layouts
+    are in tests/envs/test_worlds.py."""
+    classic, env1 = world("classic").layout, world("env1").layout
+    assert np.array_equal(classic.walls, env1.walls) and doorways(env1) == doorways(classic)
+    assert env1.goal == (8, 11) and env1.goal not in doorways(env1) and classic.goal in doorways(classic)

@@ -1,0 +1,39 @@
+# Four Room large_env4 (the large set, docs/worlds.md): env4 until issue 16: four rooms on a larger 27x27 grid, so a different state range; target of L3.
+# Layout: '#' wall, '.' free, 'G' goal; (row, col) from 0 at the top-left character.
+defaults:
+  - fourroom_base
+  - _self_
+
+name: large_env4
+# The large set's cost bound (docs/worlds.md, "The large set"): an agent that cannot represent
+# these worlds runs capped episodes, so the cap and the evaluation starts bound its cost.
+max_steps: 2000         # ours: the medium profile's Four Room cap (conf/profile/medium.yaml), not the paper's 10,000
+n_eval_starts: 50       # ours: 50 greedy evaluation starts spread over the free cells, as the medium profile
+layout: |
+  ###########################
+  #............#............#
+  #............#............#
+  #............#............#
+  #............#............#
+  #............#............#
+  #.........................#
+  #............#............#
+  #............#............#
+  #............#............#
+  #............#............#
+  #............#............#
+  ######.#######............#
+  #............#............#
+  #............#######.######
+  #............#............#
+  #............#............#
+  #............#............#
+  #............#............#
+  #............#............#
+  #.........................#
+  #............#............#
+  #............#........G...#
+  #............#............#
+  #............#............#
+  #............#............#
+  ###########################

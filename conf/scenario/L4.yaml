@@ -1,0 +1,11 @@
+# L4: S4 on the large set (docs/worlds.md, "The large set"): large_env1 -> large_env5, the 23x23-27x27
+# worlds where the order-5 fit of Q* reaches the goal from 21-38% of the starts; S4's agents. large_env5's agent has a heading and other actions.
+defaults:
+  - /env@source: large_env1
+  - /env@target: large_env5
+  - _self_
+
+name: L4
+kind: heterogeneous
+# paper Table 1 and Figure 4 compare SARSA, GSL and DATL_AN; TF is cheap to add
+agents: [sarsa, gsl, datlan_mf, datlan_tf]
