@@ -66,7 +66,7 @@ def write_graph(path: str | os.PathLike, graph: nx.Graph) -> Path:
         node["id"] = _node_id(node["id"])
     for edge in data["edges"]:
         edge["source"], edge["target"] = _node_id(edge["source"]), _node_id(edge["target"])
-    return write_json(path, to_jsonable(data), indent=None)
+    return write_json(path, to_jsonable(data), indent=None, checksum=True)
 
 
 def _tuples(value: Any) -> Any:
@@ -81,7 +81,7 @@ def read_graph(path: str | os.PathLike, *, producer: str | None = None) -> nx.Gr
     MissingArtifactError, CorruptArtifactError
         No such file; not JSON, or not a datlan node-link graph.
     """
-    data = read_json(path, producer=producer)
+    data = read_json(path, producer=producer, require_checksum=True)
     if not isinstance(data, dict) or not {"nodes", "edges", "graph"} <= set(data):
         raise CorruptArtifactError(path, "not a node-link graph (needs 'nodes', 'edges' and 'graph')", producer)
     if data["graph"].get(FORMAT_KEY) != _FORMAT:

@@ -14,7 +14,8 @@ from typing import Any
 
 import numpy as np
 
-from datlan.io.atomic import write_text
+from datlan.io.atomic import write_bytes, write_text
+from datlan.io.checksum import CHECKSUM_KEY, PLACEHOLDER, ChecksumError, seal, verify
 from datlan.io.errors import CorruptArtifactError, MissingArtifactError
 
 __all__ = ["to_jsonable", "dumps", "write_json", "read_json"]
@@ -54,17 +55,37 @@ def dumps(obj: Any, *, indent: int | None = 2) -> str:
                       allow_nan=False, ensure_ascii=False) + "\n"
 
 
-def write_json(path: str | os.PathLike, obj: Any, *, indent: int | None = 2) -> Path:
-    """Write ``obj`` as canonical JSON to ``path`` atomically."""
-    return write_text(path, dumps(obj, indent=indent))
+def write_json(path: str | os.PathLike, obj: Any, *, indent: int | None = 2, checksum: bool = False) -> Path:
+    """Write ``obj`` as canonical JSON to ``path`` atomically.
+
+    ``checksum``: ``obj`` (a mapping) gets the field ``datlan_sha256``, the SHA-256 of the file's
+    bytes with that field's placeholder (:mod:`datlan.io.checksum`), verified by :func:`read_json`.
+    """
+    if not checksum:
+        return write_text(path, dumps(obj, indent=indent))
+    if not isinstance(obj, dict) or CHECKSUM_KEY in obj:
+        raise ValueError(f"a checksummed JSON file holds a mapping without the key {CHECKSUM_KEY!r}")
+    text = dumps({**obj, CHECKSUM_KEY: PLACEHOLDER}, indent=indent)
+    return write_bytes(path, seal(text.encode("utf-8")))
 
 
-def read_json(path: str | os.PathLike, *, producer: str | None = None) -> Any:
-    """Parse a JSON file; a missing or unparsable file is refused naming the file and stage."""
+def read_json(path: str | os.PathLike, *, producer: str | None = None, require_checksum: bool = False) -> Any:
+    """Parse a JSON file; a missing, unparsable or checksum-failing file is refused naming the file
+    and stage. A ``datlan_sha256`` field is verified and removed; ``require_checksum``: its absence
+    is an error too."""
     path = Path(path)
     if not path.is_file():
         raise MissingArtifactError(path, "file not found", producer)
+    raw = path.read_bytes()
+    if require_checksum or CHECKSUM_KEY.encode() in raw:
+        try:
+            verify(raw)
+        except ChecksumError as exc:
+            raise CorruptArtifactError(path, f"corrupt: {exc}", producer) from None
     try:
-        return json.loads(path.read_bytes().decode("utf-8"))
+        obj = json.loads(raw.decode("utf-8"))
     except (ValueError, UnicodeDecodeError) as exc:
         raise CorruptArtifactError(path, f"not valid JSON ({exc})", producer) from exc
+    if isinstance(obj, dict):
+        obj.pop(CHECKSUM_KEY, None)
+    return obj

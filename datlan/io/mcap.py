@@ -15,6 +15,7 @@ back with list fields as numpy arrays (``list<list<float64>>`` -> ``(T, d)`` flo
 from __future__ import annotations
 
 import contextlib
+import io
 import json
 import os
 from collections.abc import Iterable, Iterator, Mapping
@@ -28,6 +29,7 @@ from mcap.records import Schema
 from mcap.writer import CompressionType, Writer
 
 from datlan.io.atomic import atomic_write
+from datlan.io.checksum import CHECKSUM_KEY, PLACEHOLDER, ChecksumError, seal, verify
 from datlan.io.errors import CorruptArtifactError, MissingArtifactError, SchemaError
 from datlan.io.jsonfile import dumps
 from datlan.io.schemas import MessageSchema, message_schema
@@ -233,18 +235,23 @@ class McapWriter:
 
     def __enter__(self) -> McapWriter:
         self._stack = contextlib.ExitStack()
-        stream = self._stack.enter_context(atomic_write(self.path, "wb"))
+        self._stream = self._stack.enter_context(atomic_write(self.path, "wb"))
+        self._buffer = io.BytesIO()
         self._writer = Writer(
-            stream,
+            self._buffer,
             chunk_size=self.fmt.chunk_size,
             compression=_COMPRESSION[self.fmt.compression],
             enable_crcs=True,
-            enable_data_crcs=True,
+            # The whole-file checksum (below) covers the data section; its own CRC would cover the
+            # checksum's placeholder and so could not hold (0 means "not computed" in MCAP).
+            enable_data_crcs=False,
         )
         self._writer.start(profile=self.fmt.profile, library=self.fmt.library)
-        if self.metadata:
-            encoded = {str(k): dumps(v, indent=None).rstrip("\n") for k, v in sorted(self.metadata.items())}
-            self._writer.add_metadata(_METADATA_NAME, encoded)
+        if CHECKSUM_KEY in self.metadata:
+            raise ValueError(f"metadata key {CHECKSUM_KEY!r} is reserved for the file's checksum")
+        encoded = {str(k): dumps(v, indent=None).rstrip("\n") for k, v in sorted(self.metadata.items())}
+        encoded[CHECKSUM_KEY] = PLACEHOLDER  # sealed in __exit__ (datlan.io.checksum)
+        self._writer.add_metadata(_METADATA_NAME, dict(sorted(encoded.items())))
         return self
 
     def __exit__(self, exc_type, exc, tb) -> bool:
@@ -254,6 +261,10 @@ class McapWriter:
             return stack.__exit__(exc_type, exc, tb)
         with stack:
             writer.finish()
+            self._buffer.seek(0)
+            sealed = seal(self._buffer.getvalue())  # the metadata record's datlan_sha256: whole-file hash
+            self._stream.seek(0)
+            self._stream.write(sealed)
         return False
 
     def _channel(self, topic: str, spec: MessageSchema) -> int:
@@ -320,8 +331,14 @@ def _check_file(path: Path, producer: str | None):
     """The summary of an MCAP file, after checking both magics and the footer."""
     if not path.is_file():
         raise MissingArtifactError(path, "file not found", producer)
+    raw = path.read_bytes()
+    if _FORMAT.library.encode() in raw[:64]:  # written by datlan.io: the whole-file checksum must hold
+        try:
+            verify(raw)
+        except ChecksumError as exc:
+            raise CorruptArtifactError(path, f"corrupt: {exc}", producer) from None
     try:
-        with open(path, "rb") as f:
+        with io.BytesIO(raw) as f:
             reader = SeekingReader(f, validate_crcs=True)
             header = reader.get_header()
             summary = reader.get_summary()
@@ -447,7 +464,7 @@ def mcap_info(path: str | os.PathLike, *, producer: str | None = None) -> McapIn
         with open(path, "rb") as f:
             for record in SeekingReader(f).iter_metadata():
                 if record.name == _METADATA_NAME:
-                    metadata = {k: json.loads(v) for k, v in record.metadata.items()}
+                    metadata = {k: json.loads(v) for k, v in record.metadata.items() if k != CHECKSUM_KEY}
     except Exception as exc:
         raise CorruptArtifactError(path, f"MCAP metadata cannot be read ({type(exc).__name__}: {exc})", producer) from exc
     compressions = sorted({c.compression or "none" for c in summary.chunk_indexes})

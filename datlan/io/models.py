@@ -23,6 +23,7 @@ import numpy as np
 from safetensors import SafetensorError
 
 from datlan.io.atomic import write_bytes
+from datlan.io.checksum import CHECKSUM_KEY, PLACEHOLDER, ChecksumError, seal, verify
 from datlan.io.errors import CorruptArtifactError, MissingArtifactError
 from datlan.io.jsonfile import dumps
 
@@ -64,8 +65,12 @@ def save_model(path: str | os.PathLike, tensors: Mapping[str, torch.Tensor | np.
         if not isinstance(tensor, torch.Tensor):
             raise TypeError(f"tensor {name!r} must be a torch.Tensor or numpy array, got {type(value).__name__}")
         plain[str(name)] = tensor.detach().to("cpu").contiguous().clone()
-    header_metadata = {_METADATA_KEY: dumps(dict(metadata or {}), indent=None).rstrip("\n")}
-    return write_bytes(path, safetensors.torch.save(plain, metadata=header_metadata))
+    facts = dict(metadata or {})
+    if CHECKSUM_KEY in facts:
+        raise ValueError(f"metadata key {CHECKSUM_KEY!r} is reserved for the file's checksum")
+    facts[CHECKSUM_KEY] = PLACEHOLDER  # the whole-file hash, over header and tensor bytes (datlan.io.checksum)
+    header_metadata = {_METADATA_KEY: dumps(facts, indent=None).rstrip("\n")}
+    return write_bytes(path, seal(safetensors.torch.save(plain, metadata=header_metadata)))
 
 
 def _header(path: Path, producer: str | None) -> tuple[bytes, dict[str, Any]]:
@@ -87,15 +92,28 @@ def _header(path: Path, producer: str | None) -> tuple[bytes, dict[str, Any]]:
         raise CorruptArtifactError(path, f"not a safetensors file (header is not JSON: {exc})", producer) from exc
     if not isinstance(header, dict):
         raise CorruptArtifactError(path, "not a safetensors file (header is not a JSON object)", producer)
+    ends = [spec.get("data_offsets", [0, 0])[-1] for name, spec in header.items()
+            if name != "__metadata__" and isinstance(spec, dict)]
+    if ends and isinstance(max(ends), int) and max(ends) > len(raw) - 8 - length:
+        raise CorruptArtifactError(path, f"truncated: the tensors need {max(ends)} bytes after the header, "
+                                         f"the file holds {len(raw) - 8 - length}", producer)
+    if CHECKSUM_KEY.encode() in raw[8 : 8 + length] or _METADATA_KEY.encode() in raw[8 : 8 + length]:
+        try:
+            verify(raw)
+        except ChecksumError as exc:
+            raise CorruptArtifactError(path, f"corrupt: {exc}", producer) from None
     return raw, header
 
 
 def _metadata(path: Path, header: dict[str, Any], producer: str | None) -> dict[str, Any]:
     text = (header.get("__metadata__") or {}).get(_METADATA_KEY, "{}")
     try:
-        return json.loads(text)
+        facts = json.loads(text)
     except ValueError as exc:
         raise CorruptArtifactError(path, f"metadata is not JSON ({exc})", producer) from exc
+    if isinstance(facts, dict):
+        facts.pop(CHECKSUM_KEY, None)
+    return facts
 
 
 def load_model(path: str | os.PathLike, *, producer: str | None = None) -> tuple[dict[str, torch.Tensor], dict[str, Any]]:

@@ -15,6 +15,7 @@ with one length-``d`` list per row.
 
 from __future__ import annotations
 
+import io
 import json
 import os
 from collections.abc import Mapping, Sequence
@@ -28,7 +29,8 @@ import pyarrow as pa
 import pyarrow.compute as pc
 import pyarrow.parquet as pq
 
-from datlan.io.atomic import atomic_write
+from datlan.io.atomic import write_bytes
+from datlan.io.checksum import CHECKSUM_KEY, PLACEHOLDER, ChecksumError, seal, verify
 from datlan.io.errors import CorruptArtifactError, MissingArtifactError, SchemaError
 from datlan.io.jsonfile import dumps
 from datlan.io.schemas import TableSchema, table_schema
@@ -66,6 +68,7 @@ class ParquetFormat:
     format_version: str = "2.6"
     use_dictionary: bool = True
     write_statistics: bool = True
+    write_page_checksum: bool = True  # CRC32 of every page, verified on read (docs/artifacts.md, "Checksums")
 
     def write_kwargs(self) -> dict[str, Any]:
         """Keyword arguments of :func:`pyarrow.parquet.write_table`."""
@@ -194,7 +197,8 @@ def _check_names(path, spec: TableSchema, found: Sequence[str], producer: str | 
 
 
 def _file_metadata(spec: TableSchema, metadata: Mapping[str, Any] | None) -> dict[bytes, bytes]:
-    meta = {SCHEMA_KEY: spec.name.encode(), VERSION_KEY: str(spec.version).encode()}
+    meta = {SCHEMA_KEY: spec.name.encode(), VERSION_KEY: str(spec.version).encode(),
+            CHECKSUM_KEY.encode(): PLACEHOLDER.encode()}
     if metadata:
         meta[METADATA_KEY] = dumps(dict(metadata), indent=None).rstrip("\n").encode()
     return meta
@@ -241,16 +245,25 @@ def write_table(
     spec = table_schema(schema)
     table = to_arrow(data, spec, path=path)
     table = table.replace_schema_metadata(_file_metadata(spec, metadata))
-    with atomic_write(path, "wb") as f:
-        pq.write_table(table, f, **fmt.write_kwargs())
+    buffer = io.BytesIO()
+    pq.write_table(table, buffer, **fmt.write_kwargs())
+    write_bytes(path, seal(buffer.getvalue(), last=True))  # the footer's datlan_sha256: whole-file hash
     return Path(path)
 
 
-def _open(path, producer: str | None) -> pq.ParquetFile:
+def _open(path, producer: str | None, *, checked: bool = True) -> pq.ParquetFile:
+    """The parquet file at ``path``, its whole-file checksum verified (``checked``) and its page
+    checksums verified as its pages are read."""
     if not Path(path).is_file():
         raise MissingArtifactError(path, "file not found", producer)
+    raw = Path(path).read_bytes()
+    if checked and (CHECKSUM_KEY.encode() in raw or SCHEMA_KEY in raw):  # a foreign file has neither
+        try:
+            verify(raw, last=True)
+        except ChecksumError as exc:
+            raise CorruptArtifactError(path, f"corrupt: {exc}", producer) from None
     try:
-        return pq.ParquetFile(path)
+        return pq.ParquetFile(pa.BufferReader(raw), page_checksum_verification=True)
     except (pa.ArrowException, OSError) as exc:
         raise CorruptArtifactError(path, f"not a readable parquet file ({exc})", producer) from exc
 

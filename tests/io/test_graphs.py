@@ -67,14 +67,23 @@ def test_nan_attribute_refused(tmp_path):
 
 
 @pytest.mark.parametrize("content, match", [
-    (b'{"nodes": [', "not valid JSON"),
-    (b"\x89PNG garbage", "not valid JSON"),
+    (b'{"nodes": [', "no datlan_sha256 checksum field"),
+    (b"\x89PNG garbage", "no datlan_sha256 checksum field"),
     (b"[1, 2]", "not a node-link graph"),
     (b'{"nodes": [], "edges": [], "graph": {}}', "graph format None"),
     (b'{"nodes": [{"x": 1}], "edges": [], "graph": {"datlan_format": "node_link/1"}}', "malformed"),
 ])
 def test_corrupt_graph_refused(tmp_path, content, match):
+    """Files with a valid checksum whose content is wrong (as a buggy writer would make) are refused too."""
+    import json
+
+    from datlan.io.checksum import PLACEHOLDER, seal
+
     path = tmp_path / "g.json"
+    if content.startswith(b"{") and content.endswith(b"}"):
+        content = seal(json.dumps({**json.loads(content), "datlan_sha256": PLACEHOLDER}).encode())
+    elif content == b"[1, 2]":
+        content = seal(b'[1, 2, "datlan_sha256", "' + PLACEHOLDER.encode() + b'"]')
     path.write_bytes(content)
     with pytest.raises(CorruptArtifactError, match=rf"g\.json: .*{match}.*dvc repro extract_skills@env1"):
         read_graph(path, producer="extract_skills@env1")
@@ -83,7 +92,7 @@ def test_corrupt_graph_refused(tmp_path, content, match):
 def test_truncated_graph_refused(tmp_path):
     path = write_graph(tmp_path / "g.json", _region_graph())
     path.write_bytes(path.read_bytes()[:-30])
-    with pytest.raises(CorruptArtifactError, match="not valid JSON"):
+    with pytest.raises(CorruptArtifactError, match="corrupt: checksum mismatch"):
         read_graph(path)
 
 

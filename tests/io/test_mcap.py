@@ -149,7 +149,10 @@ def test_standard_reader_decodes_and_schemas_validate(tmp_path, rng):
         assert set(doc) == set(json_schema["required"]) == set(json_schema["properties"])
         for key, value in doc.items():
             assert _json_type_ok(value, json_schema["properties"][key]), key
-    assert [(m.name, m.metadata) for m in metadata] == [("datlan", {"env": '"env1"'})]
+    assert [m.name for m in metadata] == ["datlan"]
+    facts = dict(metadata[0].metadata)
+    digest = facts.pop("datlan_sha256")  # the whole-file checksum (datlan.io.checksum)
+    assert facts == {"env": '"env1"'} and len(digest) == 64 and set(digest) <= set("0123456789abcdef")
 
 
 def test_topic_filter(tmp_path, rng):

@@ -71,7 +71,7 @@ def test_pickle_and_torch_save_refused(tmp_path):
 
 
 @pytest.mark.parametrize("damage, match", [
-    ("truncate_data", "cannot be read"),
+    ("truncate_data", "truncated: the tensors need"),
     ("truncate_header", "truncated"),
     ("garbage", "not a safetensors|truncated|too short"),
     ("empty", "too short"),

@@ -63,7 +63,8 @@ def test_metadata_round_trip_and_schema_keys(tmp_path):
     meta = pq.ParquetFile(path).schema_arrow.metadata
     assert meta[b"datlan.schema"] == b"learning_curves" and meta[b"datlan.schema_version"] == b"1"
     # nothing from pandas or the clock in the file's key-value metadata
-    assert set(pq.ParquetFile(path).metadata.metadata) == {b"datlan.schema", b"datlan.schema_version", b"datlan.metadata", b"ARROW:schema"}
+    assert set(pq.ParquetFile(path).metadata.metadata) == {b"datlan.schema", b"datlan.schema_version", b"datlan.metadata",
+                                                           b"datlan_sha256", b"ARROW:schema"}
 
 
 def test_two_dimensional_array_fills_a_list_column(tmp_path):
@@ -134,20 +135,38 @@ def test_read_with_another_schema_is_refused(tmp_path):
         read_table(path, "metrics", producer="learn_target")
 
 
+def _write_sealed(table, path, version: bytes) -> None:
+    """A parquet file written by hand with a valid datlan checksum (as a writer of another version would)."""
+    import io
+
+    from datlan.io.checksum import PLACEHOLDER, seal
+
+    buffer = io.BytesIO()
+    pq.write_table(table.replace_schema_metadata({b"datlan.schema": b"learning_curves", b"datlan.schema_version": version,
+                                                  b"datlan_sha256": PLACEHOLDER.encode()}), buffer)
+    path.write_bytes(seal(buffer.getvalue(), last=True))
+
+
 def test_read_checks_version_and_columns(tmp_path):
     path = tmp_path / "c.parquet"
     table = to_arrow(_curves(), "learning_curves")
-    pq.write_table(table.replace_schema_metadata({b"datlan.schema": b"learning_curves", b"datlan.schema_version": b"0"}), path)
+    _write_sealed(table, path, b"0")
     with pytest.raises(SchemaError, match="version 0, expected version 1"):
         read_table(path, "learning_curves")
-    pq.write_table(table.drop_columns(["steps"]).replace_schema_metadata(
-        {b"datlan.schema": b"learning_curves", b"datlan.schema_version": b"1"}), path)
+    _write_sealed(table.drop_columns(["steps"]), path, b"1")
     with pytest.raises(SchemaError, match="missing 'steps'"):
         read_table(path, "learning_curves")
-    pq.write_table(table.set_column(6, "steps", pa.array([1.0] * 4)).replace_schema_metadata(
-        {b"datlan.schema": b"learning_curves", b"datlan.schema_version": b"1"}), path)
+    _write_sealed(table.set_column(6, "steps", pa.array([1.0] * 4)), path, b"1")
     with pytest.raises(SchemaError, match="column 'steps' should be int64, found double"):
         read_table(path, "learning_curves")
+
+
+def test_a_datlan_file_without_its_checksum_is_corrupt(tmp_path):
+    path = tmp_path / "c.parquet"
+    pq.write_table(to_arrow(_curves(), "learning_curves").replace_schema_metadata(
+        {b"datlan.schema": b"learning_curves", b"datlan.schema_version": b"1"}), path)
+    with pytest.raises(CorruptArtifactError, match="no datlan_sha256 checksum field"):
+        read_table(path, "learning_curves", producer="learn_target@S1")
 
 
 def test_foreign_parquet_without_schema_is_refused(tmp_path):
