@@ -155,6 +155,9 @@ def parquet_summary(path: str | os.PathLike, *, head: int = 5) -> dict[str, Any]
     :func:`datlan.io.read_table` against the schema named in its metadata.
     """
     path = Path(path)
+    from datlan.io.parquet import _open
+
+    _open(path, None)  # a datlan file with a bad checksum is reported as corrupt, not summarised
     try:
         pf = pq.ParquetFile(path)
         table = pf.read()
