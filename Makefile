@@ -3,10 +3,15 @@ PYTHON ?= python3.11
 VENV   := .venv
 BIN    := $(VENV)/bin
 STAMP  := $(VENV)/.installed
-# The profile `make repro` runs; `make repro PROFILE=smoke` runs the whole DAG on the smoke profile.
-PROFILE ?= default
+# Empty: `make repro` runs the profile params.yaml names, and writes no tracked file.
+# `make repro PROFILE=smoke` runs the whole DAG on the smoke profile (it rewrites params.yaml's line).
+PROFILE ?=
+# Worker processes per stage (empty: conf/workers/, the cores available); never part of an artifact.
+WORKERS ?=
+# `make verify VERIFY_VENV=.venv` reuses this venv in the clone instead of installing one.
+VERIFY_VENV ?=
 
-.PHONY: venv repro test bench clean-venv
+.PHONY: venv repro verify test bench clean-venv
 
 venv: $(STAMP)
 
@@ -19,13 +24,20 @@ $(STAMP): requirements.lock pyproject.toml
 	@touch $(STAMP)
 
 repro: $(STAMP)
-	PATH="$(abspath $(BIN)):$$PATH" $(BIN)/python -m stages.repro --profile $(PROFILE)
+	PATH="$(abspath $(BIN)):$$PATH" $(BIN)/python -m stages.repro $(if $(PROFILE),--profile $(PROFILE)) $(if $(WORKERS),--workers $(WORKERS))
+
+# Clone HEAD into a temporary folder, `make repro` there, and check that the regenerated reports/
+# and dvc.lock are the committed ones, byte for byte (stages/verify.py).
+verify: $(STAMP)
+	$(BIN)/python -m stages.verify $(if $(VERIFY_VENV),--venv $(VERIFY_VENV))
 
 test: $(STAMP)
 	$(BIN)/python -m pytest -n 2 --dist loadfile --no-loadscope-reorder -q
 
+# The kernels, then the grid slice: S1 and S5 at the paper profile, projected to the whole grid.
 bench: $(STAMP)
 	$(BIN)/python -m bench
+	$(BIN)/python -m bench.grid --slice S1,S5 --profile paper
 
 clean-venv:
 	rm -rf $(VENV)

@@ -1,3 +1,3 @@
-# The profile (conf/profile/<name>.yaml) that `dvc repro` runs; `make repro PROFILE=smoke`
-# (python -m stages.repro --profile smoke) rewrites this line before calling `dvc repro`.
+# The profile (conf/profile/<name>.yaml) that `dvc repro` and plain `make repro` run.
+# `make repro PROFILE=smoke` (python -m stages.repro --profile smoke) rewrites this line.
 profile: default

@@ -1,12 +1,20 @@
-"""``make repro``: choose the profile DVC reproduces, then run ``dvc repro``.
+"""``make repro``: run ``dvc repro`` on a profile, check the configs first, print the wall time.
 
+    python -m stages.repro                            # the profile params.yaml names (plain `make repro`)
     python -m stages.repro --profile smoke            # the whole DAG on the smoke profile
     python -m stages.repro --profile paper train_dann@S3   # extra arguments go to dvc repro
+    python -m stages.repro --workers 1                # one worker process per stage (DATLAN_WORKERS)
 
 The profile is the ``profile`` parameter in ``params.yaml``; every stage's command carries it
 (``profile=${profile}`` in dvc.yaml), so switching profiles reruns the DAG, and switching back
-restores earlier results from DVC's run cache instead of recomputing them. The file is only
-rewritten when the profile changes.
+restores earlier results from DVC's run cache instead of recomputing them.
+
+Without ``--profile``, or with the profile ``params.yaml`` already names, nothing is written:
+a ``make repro`` of the committed profile leaves the git tree as it was (its outputs,
+``dvc.lock`` and ``reports/``, are the committed ones, byte for byte). Only another profile
+rewrites the ``profile:`` line of ``params.yaml``, and says so: that run's ``dvc.lock`` and
+``reports/`` then differ from the committed ones too. The worker count (``--workers``) is an
+environment variable of the stages, never a parameter: it changes no command, hash or artifact.
 """
 
 from __future__ import annotations
@@ -24,7 +32,7 @@ from datlan.config import ConfigError
 from datlan.io import write_text
 from stages._common import INTERRUPTED, available, compose
 
-__all__ = ["PARAMS_FILE", "set_profile", "check_configs", "main"]
+__all__ = ["PARAMS_FILE", "WORKERS_VARIABLE", "current_profile", "set_profile", "check_configs", "main"]
 
 log = logging.getLogger("stages.repro")
 
@@ -32,18 +40,45 @@ log = logging.getLogger("stages.repro")
 PARAMS_FILE = Path("params.yaml")
 
 _HEADER = (
-    "# The profile (conf/profile/<name>.yaml) that `dvc repro` runs; `make repro PROFILE=smoke`\n"
-    "# (python -m stages.repro --profile smoke) rewrites this line before calling `dvc repro`.\n"
+    "# The profile (conf/profile/<name>.yaml) that `dvc repro` and plain `make repro` run.\n"
+    "# `make repro PROFILE=smoke` (python -m stages.repro --profile smoke) rewrites this line.\n"
 )
+
+#: The environment variable conf/workers/default.yaml reads the worker count from.
+WORKERS_VARIABLE = "DATLAN_WORKERS"
+
+
+def current_profile(params_file: Path = PARAMS_FILE) -> str | None:
+    """The profile ``params_file`` names, or ``None`` if it names none (or does not exist)."""
+    if not params_file.exists():
+        return None
+    for line in params_file.read_text(encoding="utf-8").splitlines():
+        key, sep, value = line.partition(":")
+        if sep and key.strip() == "profile" and not line.startswith((" ", "#")):
+            return value.split("#", 1)[0].strip() or None
+    return None
 
 
 def set_profile(name: str, params_file: Path = PARAMS_FILE) -> bool:
-    """Make ``name`` the profile of ``params_file``; return whether the file changed."""
-    text = f"{_HEADER}profile: {name}\n"
-    if params_file.exists() and params_file.read_text(encoding="utf-8") == text:
+    """Make ``name`` the profile of ``params_file``; return whether the file changed.
+
+    A file that already names ``name`` is left untouched, byte for byte (comments included);
+    otherwise only its ``profile:`` line is replaced (or the file is written anew).
+    """
+    if current_profile(params_file) == name:
         return False
+    if params_file.exists() and current_profile(params_file) is not None:
+        lines = params_file.read_text(encoding="utf-8").splitlines(keepends=True)
+        text = "".join(f"profile: {name}\n" if line.partition(":")[0].strip() == "profile"
+                       and not line.startswith((" ", "#")) else line for line in lines)
+    else:
+        text = f"{_HEADER}profile: {name}\n"
     write_text(params_file, text)
     return True
+
+
+def _minutes(seconds: float) -> str:
+    return f"{int(seconds // 60)} min {seconds % 60:.0f} s"
 
 
 def check_configs(profile: str) -> None:
@@ -63,27 +98,36 @@ def check_configs(profile: str) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m stages.repro", description=__doc__.splitlines()[0])
-    parser.add_argument("--profile", default="default", help="a conf/profile/ name (default: %(default)s)")
+    parser.add_argument("--profile", default=None,
+                        help="a conf/profile/ name (default: the one params.yaml names; another one rewrites it)")
+    parser.add_argument("--workers", type=int, default=None,
+                        help=f"worker processes per stage (default: conf/workers/, the cores available); "
+                             f"sets {WORKERS_VARIABLE}")
     args, dvc_args = parser.parse_known_args(argv)
     logging.basicConfig(level=logging.INFO, format="%(message)s")
-    if args.profile not in available("profile"):
-        raise SystemExit(f"profile '{args.profile}' is not defined; choose one of "
+    start = time.perf_counter()
+    named = current_profile()
+    profile = args.profile or named
+    if profile is None:
+        raise SystemExit(f"{PARAMS_FILE} names no profile: run with --profile NAME "
+                         f"(one of {', '.join(available('profile'))})")
+    if profile not in available("profile"):
+        raise SystemExit(f"profile '{profile}' is not defined; choose one of "
                          f"{', '.join(available('profile'))} (conf/profile/)")
-    check_configs(args.profile)
-    if set_profile(args.profile):
-        log.info("params.yaml: profile %s", args.profile)
+    if args.workers is not None and args.workers < 1:
+        raise SystemExit(f"--workers must be >= 1, got {args.workers}")
+    check_configs(profile)
+    if set_profile(profile):
+        log.info("params.yaml: profile %s (was %s). This rewrites a tracked file: the run's dvc.lock and "
+                 "reports/ will differ from the committed ones, which are profile %s's.", profile, named, named)
     # The stages run `python` from PATH: make it this interpreter's environment.
     env = dict(os.environ, PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}")
-    start = time.perf_counter()
-    child = subprocess.Popen([sys.executable, "-m", "dvc", "repro", *dvc_args], env=env)
-    try:
-        code = child.wait()
-    except KeyboardInterrupt:  # DVC and its stage got the SIGINT too: wait for them, then one line
-        with contextlib.suppress(KeyboardInterrupt):
-            child.wait()
-        print(INTERRUPTED, file=sys.stderr)
-        return 130
-    log.info("dvc repro (profile %s) exited with %d after %.0f s", args.profile, code, time.perf_counter() - start)
+    if args.workers is not None:
+        env[WORKERS_VARIABLE] = str(args.workers)
+    code = subprocess.call([sys.executable, "-m", "dvc", "repro", *dvc_args], env=env)
+    wall = time.perf_counter() - start
+    log.info("make repro: profile %s, dvc repro exited with %d; wall time %.0f s (%s)", profile, code, wall,
+             _minutes(wall))
     return code
 
 

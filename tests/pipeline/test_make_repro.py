@@ -1,0 +1,104 @@
+"""stages/repro.py and stages/verify.py: plain `make repro` writes no tracked file; verify names
+what differs.
+
+``dvc repro`` itself is replaced by a stand-in here (tests/pipeline/test_repro.py runs the real
+DAG); what is checked is what these helpers write, pass on and print.
+"""
+
+from __future__ import annotations
+
+import logging
+
+import pytest
+
+from stages import repro
+from stages.verify import lock_differences
+
+COMMITTED = "# a comment kept as it is\nprofile: smoke   # trailing note\n"
+
+
+@pytest.fixture
+def fake_dvc(monkeypatch, tmp_path):
+    """Run stages.repro in ``tmp_path`` with a stand-in for ``dvc repro``; returns its calls."""
+    calls = []
+
+    def call(args, env):
+        calls.append((args, env))
+        return 0
+
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(repro.subprocess, "call", call)
+    monkeypatch.setattr(repro, "check_configs", lambda profile: None)
+    (tmp_path / "params.yaml").write_text(COMMITTED)
+    return calls
+
+
+def test_plain_repro_runs_the_named_profile_and_writes_nothing(fake_dvc, tmp_path, caplog):
+    before = (tmp_path / "params.yaml").stat().st_mtime_ns
+    with caplog.at_level(logging.INFO, logger="stages.repro"):
+        assert repro.main([]) == 0
+    assert (tmp_path / "params.yaml").read_text() == COMMITTED
+    assert (tmp_path / "params.yaml").stat().st_mtime_ns == before
+    (args, _), = fake_dvc
+    assert args[-2:] == ["dvc", "repro"]
+    assert any("profile smoke" in r.getMessage() and "wall time" in r.getMessage() for r in caplog.records)
+
+
+def test_the_same_profile_by_name_writes_nothing_either(fake_dvc, tmp_path):
+    assert repro.main(["--profile", "smoke"]) == 0
+    assert (tmp_path / "params.yaml").read_text() == COMMITTED
+
+
+def test_another_profile_rewrites_only_the_profile_line_and_says_so(fake_dvc, tmp_path, caplog):
+    with caplog.at_level(logging.INFO, logger="stages.repro"):
+        repro.main(["--profile", "medium", "train_dann@S3"])
+    assert (tmp_path / "params.yaml").read_text() == "# a comment kept as it is\nprofile: medium\n"
+    assert any("rewrites a tracked file" in r.getMessage() for r in caplog.records)
+    (args, _), = fake_dvc
+    assert args[-3:] == ["dvc", "repro", "train_dann@S3"]
+
+
+def test_workers_go_to_the_environment_never_to_dvc(fake_dvc, monkeypatch):
+    monkeypatch.delenv(repro.WORKERS_VARIABLE, raising=False)
+    repro.main(["--workers", "2"])
+    repro.main([])
+    (first_args, first_env), (second_args, second_env) = fake_dvc
+    assert first_env[repro.WORKERS_VARIABLE] == "2" and repro.WORKERS_VARIABLE not in second_env
+    assert first_args == second_args
+    with pytest.raises(SystemExit, match="--workers must be >= 1, got 0"):
+        repro.main(["--workers", "0"])
+
+
+def test_an_unknown_profile_is_refused_before_anything_runs(fake_dvc, tmp_path):
+    with pytest.raises(SystemExit, match="profile 'papr' is not defined; choose one of"):
+        repro.main(["--profile", "papr"])
+    assert not fake_dvc
+    assert (tmp_path / "params.yaml").read_text() == COMMITTED
+
+
+def test_current_profile_and_set_profile(tmp_path):
+    path = tmp_path / "params.yaml"
+    assert repro.current_profile(path) is None
+    assert repro.set_profile("paper", path)
+    assert repro.current_profile(path) == "paper"
+    assert not repro.set_profile("paper", path)
+    path.write_text("profile: medium\nother: 1\n")
+    assert repro.set_profile("smoke", path)
+    assert path.read_text() == "profile: smoke\nother: 1\n"
+
+
+def _lock(md5s: dict[str, str]) -> str:
+    body = "".join(f"  {name}:\n    cmd: x\n    outs:\n    - path: data/{name}\n      md5: {md5}\n"
+                   for name, md5 in md5s.items())
+    return f"schema: '2.0'\nstages:\n{body}"
+
+
+def test_lock_differences_name_the_stages_whose_outputs_changed():
+    committed = _lock({"explore@env1": "aaa", "train_dann@S1": "bbb", "report": "ccc"})
+    assert lock_differences(committed, committed) == []
+    regenerated = _lock({"explore@env1": "aaa", "train_dann@S1": "bbd", "learn_target@S1": "eee"})
+    assert lock_differences(committed, regenerated) == [
+        "learn_target@S1: in the regenerated dvc.lock only",
+        "report: in the committed dvc.lock only",
+        "train_dann@S1: data/train_dann@S1 (md5 bbb -> bbd)",
+    ]
