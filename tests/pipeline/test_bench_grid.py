@@ -1,0 +1,45 @@
+"""bench/grid.py: the stage instances of dvc.yaml in DAG order, a scenario slice, the projection."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import yaml
+
+from bench.grid import Instance, Timing, instances, project
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def test_the_grid_is_every_stage_instance_of_dvc_yaml_in_dag_order():
+    grid = instances(ROOT)
+    dvc = yaml.safe_load((ROOT / "dvc.yaml").read_text())
+    variables = {k: v for entry in dvc["vars"] if isinstance(entry, dict) for k, v in entry.items()}
+    expected = sum(len(variables[body["foreach"][2:-1]]) for body in dvc["stages"].values() if "foreach" in body)
+    assert len(grid) == expected + 1  # + report
+    assert len({i.name for i in grid}) == len(grid)
+    order = list(dvc["stages"])
+    ranks = [order.index(i.stage) for i in grid]
+    assert ranks == sorted(ranks)
+
+
+def test_a_slice_holds_exactly_what_its_scenarios_need():
+    names = [i.name for i in instances(ROOT, ["S1", "S5"])]
+    assert names == [
+        "explore@env1", "explore@env2", "explore@game1", "explore@game2",
+        "extract_skills@env1", "extract_skills@env2", "extract_skills@game1", "extract_skills@game2",
+        "learn_source@env1", "learn_source@game1",
+        "export_samples@S1", "export_samples@S5", "train_dann@S1", "train_dann@S5", "filter_knn@S1", "filter_knn@S5",
+        "learn_baselines@env2", "learn_baselines@game2",
+        "learn_target@S1", "learn_target@S5", "compute_metrics@S1", "compute_metrics@S5",
+    ]
+
+
+def test_the_projection_scales_each_instance_by_its_stage_and_family():
+    a, b = Instance("learn_target", "S1", "scenario=S1", "fourroom"), Instance("learn_target", "S3", "scenario=S3", "fourroom")
+    c, r = Instance("learn_target", "S5", "scenario=S5", "combat"), Instance("report", None, None, "all")
+    reference = [Timing(a, 1.0, 2.0), Timing(b, 1.0, 6.0), Timing(c, 1.0, 1.0), Timing(r, 1.0, 5.0)]
+    small = [Timing(a, 1.0, 2.0), Timing(c, 1.0, 1.0)]
+    big = [Timing(a, 9.0, 20.0), Timing(c, 9.0, 3.0)]
+    assert project(reference, small, big) == {"learn_target@S1": 20.0, "learn_target@S3": 60.0,
+                                              "learn_target@S5": 3.0, "report": 5.0}
