@@ -103,7 +103,8 @@ def test_parquet_summary_of_a_foreign_or_stale_file(tmp_path):
     assert next(c for c in s["columns"] if c["name"] == "flag")["true"] == 1
     table = pa.table({"a": [1]}).replace_schema_metadata({b"datlan.schema": b"metrics", b"datlan.schema_version": b"1"})
     pq.write_table(table, tmp_path / "g.parquet")  # claims a datlan schema, has no checksum: reported corrupt
-    assert "corrupt: no datlan_sha256 checksum field" in parquet_summary(tmp_path / "g.parquet")["check"]
+    with pytest.raises(CorruptArtifactError, match="corrupt: no datlan_sha256 checksum field"):
+        parquet_summary(tmp_path / "g.parquet")
 
 
 def test_mcap_summary(artifacts):
