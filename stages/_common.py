@@ -43,7 +43,7 @@ from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
 from datlan.config import ConfigError, ExperimentConfig, check_override_keys, validate_experiment
-from datlan.io.errors import ArtifactError, CorruptArtifactError, MissingArtifactError
+from datlan.io.errors import ArtifactError, CorruptArtifactError, MissingArtifactError, StaleArtifactError
 from datlan.rng import make_rng
 
 if TYPE_CHECKING:
@@ -114,6 +114,7 @@ METRICS = "metrics.parquet"           # compute_metrics: SPEC 8 per agent and se
 CURVES = "curves.parquet"             # learning stages: one row per agent, seed and episode
 EVALUATION = "evaluation.parquet"     # learning stages: one row per greedy evaluation episode
 EVALUATION_LOG = "evaluation.mcap"    # learning stages: replayable evaluation trajectories
+OUTCOMES = "outcomes.parquet"         # learning stages: whether each learning episode ended in success
 
 
 def seed_file(stem: str, seed: int, suffix: str = "safetensors") -> str:
@@ -219,8 +220,23 @@ class Stage:
         return compose([*keep, f"scenario={name}"], reads=()).scenario
 
     def metadata(self, **facts: Any) -> dict[str, Any]:
-        """What every artifact of this stage records about its run: profile, seeds, ``facts``."""
-        return {"stage": self.name, "profile": self.cfg.profile.name, "seeds": list(self.seeds), **facts}
+        """What every artifact of this stage records about its run: profile, seeds, a hash of the
+        whole profile config (:func:`profile_hash`), ``facts``."""
+        return {"stage": self.name, "profile": self.cfg.profile.name, "seeds": list(self.seeds),
+                "profile_hash": profile_hash(self.cfg.profile), **facts}
+
+    def check_provenance(self, path: Path, producer: str) -> None:
+        """Refuse an upstream artifact made under another profile, other seeds or another profile
+        config than this run's (when the artifact records them), naming the stage to rerun."""
+        profile = getattr(getattr(self, "cfg", None), "profile", None)
+        if profile is None:
+            return
+        facts = artifact_metadata(path, producer)
+        mine = {"profile": profile.name, "seeds": list(self.seeds), "profile_hash": profile_hash(profile)}
+        for key, value in mine.items():
+            if key in facts and facts[key] != value:
+                raise StaleArtifactError(path, f"was made with {key} {facts[key]!r}, this run has {value!r} (an older "
+                                               "run, or another profile)", producer)
 
     def write_records(self, out: Path, records: Sequence[LearningRecord], scenario: str | None, **facts: Any) -> None:
         """:func:`write_records` with this run's metadata and replay seeds."""
@@ -255,11 +271,13 @@ class Stage:
         if not path.exists():
             raise MissingArtifactError(path, "does not exist", producer)
         try:
-            return reader(path, **kwargs, producer=producer)
+            out = reader(path, **kwargs, producer=producer)
         except ArtifactError:
             raise
         except (OSError, ValueError, EOFError) as err:  # a decoder failing its own way
             raise CorruptArtifactError(path, f"cannot be read ({type(err).__name__}: {err})", producer) from err
+        self.check_provenance(path, producer)
+        return out
 
     @contextlib.contextmanager
     def output(self, path: str | os.PathLike) -> Iterator[Path]:
@@ -504,6 +522,34 @@ def glob_escape(text: str) -> str:
     return glob.escape(text)
 
 
+def profile_hash(profile: Any) -> str:
+    """A short hash of the whole profile config (seeds, episodes, env overrides): two runs whose
+    profiles differ in any value record different hashes in their artifacts."""
+    import hashlib
+    import json
+
+    text = json.dumps(dataclasses.asdict(profile), sort_keys=True, separators=(",", ":"))
+    return hashlib.blake2b(text.encode(), digest_size=8).hexdigest()
+
+
+def artifact_metadata(path: Path, producer: str | None = None) -> dict[str, Any]:
+    """The metadata a :mod:`datlan.io` writer stored in ``path`` (``{}`` for kinds without it)."""
+    suffix = Path(path).suffix
+    if suffix == ".parquet":
+        from datlan.io.parquet import read_metadata
+
+        return read_metadata(path, producer=producer)
+    if suffix == ".safetensors":
+        from datlan.io.models import model_info
+
+        return model_info(path, producer=producer)["metadata"]
+    if suffix == ".mcap":
+        from datlan.io.mcap import mcap_info
+
+        return mcap_info(path, producer=producer).metadata
+    return {}
+
+
 def learn_record(agent: Any, env: Any, seed: int, n_episodes: int) -> LearningRecord:
     """``agent`` learns ``env`` with the shared exploration generator, then is evaluated.
 
@@ -554,11 +600,12 @@ def write_records(out: Path, records: Sequence[LearningRecord], scenario: str | 
     replay_seeds : collection of int
         Seeds whose evaluation trajectories go to the MCAP replay log.
     """
-    from datlan.agents.runner import learning_table
+    from datlan.agents.runner import learning_table, outcome_table
     from datlan.io import McapWriter, write_table
 
     write_table(out / CURVES, learning_table(records, scenario), "learning_curves", metadata=metadata)
     write_table(out / EVALUATION, evaluation_table(records, scenario), "evaluation_episodes", metadata=metadata)
+    write_table(out / OUTCOMES, outcome_table(records, scenario), "episode_outcomes", metadata=metadata)
     with McapWriter(out / EVALUATION_LOG, metadata=metadata) as log:
         for rec in (r for r in records if r.seed in replay_seeds):
             for start, trajectory in enumerate(rec.evaluation.trajectories):

@@ -34,7 +34,7 @@ from typing import TYPE_CHECKING, Any
 
 # Cheap and needed by every stage: no third-party imports.
 from datlan.io.atomic import atomic_path, atomic_write, write_bytes, write_text
-from datlan.io.errors import ArtifactError, CorruptArtifactError, MissingArtifactError, SchemaError
+from datlan.io.errors import ArtifactError, CorruptArtifactError, MissingArtifactError, SchemaError, StaleArtifactError
 
 #: The module of each lazily loaded name.
 _LAZY = {
@@ -93,6 +93,7 @@ __all__ = [
     "CorruptArtifactError",
     "MissingArtifactError",
     "SchemaError",
+    "StaleArtifactError",
     "save_figure",
     "read_graph",
     "write_graph",

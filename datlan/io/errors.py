@@ -13,6 +13,7 @@ __all__ = [
     "MissingArtifactError",
     "CorruptArtifactError",
     "SchemaError",
+    "StaleArtifactError",
     "remake_hint",
 ]
 
@@ -62,3 +63,7 @@ class CorruptArtifactError(ArtifactError, ValueError):
 
 class SchemaError(ArtifactError, ValueError):
     """The data does not match the schema of its artifact kind (on write or on read)."""
+
+
+class StaleArtifactError(ArtifactError, ValueError):
+    """The file was made under another profile, other seeds or another profile config."""

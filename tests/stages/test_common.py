@@ -360,3 +360,36 @@ def test_preflight_refuses_when_free_space_is_short(tmp_path, monkeypatch):
     with pytest.raises(OutputError, match=r"about 200.0 MiB needed"):  # twice the previous output, when larger
         (previous / "big").write_bytes(b"x" * 100 * 2**20)
         preflight(stage)
+
+
+# -- provenance: upstream artifacts must come from the same profile, seeds and profile config ----
+
+
+@pytest.mark.parametrize("other", [["profile=medium"], ["profile.n_seeds=3"], ["profile.n_episodes=31"],
+                                   ["profile.first_seed=5"]])
+def test_an_upstream_artifact_of_another_profile_is_refused(tmp_path, other):
+    from datlan.io import StaleArtifactError, read_frame
+
+    maker = _explore_stage(tmp_path)
+    path = tmp_path / "t.parquet"
+    write_table(path, METRICS, "metrics", metadata=maker.metadata(env="env1"))
+    assert len(maker.read(read_frame, path, "explore@env1", schema="metrics")) == 1  # same run: fine
+    user = _explore_stage(tmp_path, *other)
+    with pytest.raises(StaleArtifactError, match=r"t.parquet: was made with (profile|seeds|profile_hash) .*"
+                                                 r"dvc repro explore@env1"):
+        user.read(read_frame, path, "explore@env1", schema="metrics")
+
+
+def test_provenance_is_checked_for_models_and_logs(tmp_path):
+    from datlan.io import StaleArtifactError, load_model, save_model
+    from datlan.io.mcap import McapWriter, read_mcap
+
+    maker, user = _explore_stage(tmp_path), _explore_stage(tmp_path, "profile.n_seeds=1")
+    save_model(tmp_path / "m.safetensors", {"w": __import__("numpy").ones(2)},
+               metadata=maker.metadata())
+    with McapWriter(tmp_path / "e.mcap", metadata=maker.metadata()):
+        pass
+    for reader, name in ((load_model, "m.safetensors"), (lambda p, producer: list(read_mcap(p, producer=producer)), "e.mcap")):
+        maker.read(reader, tmp_path / name, "train_dann@S1")
+        with pytest.raises(StaleArtifactError, match="seeds"):
+            user.read(reader, tmp_path / name, "train_dann@S1")
