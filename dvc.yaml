@@ -74,6 +74,7 @@ stages:
       deps:
         - stages/explore.py
         - stages/_common.py
+        - stages/_parallel.py
         - datlan/config.py
         - datlan/rng.py
         - datlan/envs
@@ -97,6 +98,7 @@ stages:
       deps:
         - stages/extract_skills.py
         - stages/_common.py
+        - stages/_parallel.py
         - datlan/config.py
         - datlan/skills
         - datlan/io
@@ -120,6 +122,7 @@ stages:
         - stages/learn_source.py
         - stages/extract_skills.py
         - stages/_common.py
+        - stages/_parallel.py
         - datlan/config.py
         - datlan/rng.py
         - datlan/envs
@@ -147,6 +150,7 @@ stages:
       deps:
         - stages/export_samples.py
         - stages/_common.py
+        - stages/_parallel.py
         - datlan/config.py
         - datlan/envs
         - datlan/transfer
@@ -174,6 +178,7 @@ stages:
       deps:
         - stages/train_dann.py
         - stages/_common.py
+        - stages/_parallel.py
         - datlan/config.py
         - datlan/transfer
         - datlan/io
@@ -195,6 +200,7 @@ stages:
       deps:
         - stages/filter_knn.py
         - stages/_common.py
+        - stages/_parallel.py
         - datlan/config.py
         - datlan/transfer
         - datlan/io
@@ -218,6 +224,7 @@ stages:
         - stages/learn_baselines.py
         - stages/extract_skills.py
         - stages/_common.py
+        - stages/_parallel.py
         - datlan/config.py
         - datlan/rng.py
         - datlan/envs
@@ -248,6 +255,7 @@ stages:
         - stages/learn_target.py
         - stages/export_samples.py
         - stages/_common.py
+        - stages/_parallel.py
         - datlan/config.py
         - datlan/rng.py
         - datlan/envs

@@ -14,6 +14,7 @@ defaults:
   - metrics: default
   - report: default
   - paths: default
+  - workers: default
   # Last, so that a profile may shrink any group's numbers (episodes, epochs) for a quick run.
   - profile: default
   # Multiruns run their jobs in parallel on this machine; `hydra/launcher=slurm` for a cluster.

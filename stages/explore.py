@@ -24,8 +24,9 @@ from datlan.io import write_table
 from datlan.io.mcap import McapWriter
 from datlan.rng import make_rng
 from stages._common import EXPLORER, TRAJECTORIES, TRANSITIONS, Stage, stage_main
+from stages._parallel import map_seeds
 
-__all__ = ["run", "main", "transitions_table", "episode_messages"]
+__all__ = ["run", "main", "explore_seed", "transitions_table", "episode_messages"]
 
 
 def transitions_table(runs: list[Transitions]) -> dict[str, np.ndarray | list]:
@@ -58,15 +59,18 @@ def episode_messages(run: Transitions):
         }
 
 
+def explore_seed(stage: Stage, seed: int, env) -> Transitions:
+    """The random episodes of one seed (a worker's item, :func:`stages._parallel.map_seeds`)."""
+    n_episodes = stage.cfg.agents.gsl.n_random_episodes
+    transitions = explore(env, n_episodes, make_rng(seed, EXPLORER, env.name), seed=seed)
+    returns = transitions.episode_returns()
+    stage.log_run(env.name, "random", seed, episodes=n_episodes, steps=len(transitions), mean_return=float(returns.mean()))
+    return transitions
+
+
 def run(stage: Stage) -> None:
     env = make_env(stage.env)
-    n_episodes = stage.cfg.agents.gsl.n_random_episodes
-    runs = []
-    for seed in stage.progress(stage.seeds, env.name):
-        transitions = explore(env, n_episodes, make_rng(seed, EXPLORER, env.name), seed=seed)
-        runs.append(transitions)
-        returns = transitions.episode_returns()
-        stage.log_run(env.name, "random", seed, episodes=n_episodes, steps=len(transitions), mean_return=float(returns.mean()))
+    runs = map_seeds(stage, explore_seed, stage.seeds, env, what=env.name)
     metadata = stage.metadata(env=env.name)
     with stage.output(f"{stage.cfg.paths.explore}/{env.name}") as out:
         write_table(out / TRANSITIONS, transitions_table(runs), "exploration_transitions", metadata=metadata)

@@ -26,8 +26,9 @@ from datlan.io import load_model, read_frame, write_table
 from datlan.rng import make_rng
 from datlan.transfer.samples import Samples
 from stages._common import EXPLORER, SAMPLES, TRANSITIONS, Stage, seed_file, stage_main
+from stages._parallel import map_seeds
 
-__all__ = ["run", "main", "read_knowledge", "target_samples", "sample_rows"]
+__all__ = ["run", "main", "samples_seed", "read_knowledge", "target_samples", "sample_rows"]
 
 
 def read_knowledge(stage: Stage, seed: int) -> SourceKnowledge:
@@ -60,6 +61,19 @@ def sample_rows(domain: str, env_name: str, seed: int, samples: Samples, labels:
     }
 
 
+def samples_seed(stage: Stage, seed: int, target, transitions) -> tuple[tuple[dict, dict], int]:
+    """One seed's ``samples`` rows (source, then target) and DANN seed (a worker's item,
+    :func:`stages._parallel.map_seeds`)."""
+    scenario = stage.scenario
+    knowledge = read_knowledge(stage, seed)
+    samples, dann_seed = target_samples(stage, target, seed, transitions[transitions["seed"] == seed])
+    parts = (sample_rows("source", scenario.source.name, seed, knowledge.samples, knowledge.labels),
+             sample_rows("target", target.name, seed, samples, None))
+    stage.log_run(scenario.name, "samples", seed, source=len(knowledge.labels), target=len(samples),
+                  source_width=knowledge.samples.x.shape[1], target_width=samples.x.shape[1])
+    return parts, dann_seed
+
+
 def run(stage: Stage) -> None:
     scenario = stage.scenario
     target = make_env(scenario.target)
@@ -67,15 +81,12 @@ def run(stage: Stage) -> None:
                              f"explore@{target.name}", schema="exploration_transitions")
     columns: dict[str, list] = {}
     dann_seeds = {}
-    for seed in stage.progress(stage.seeds, scenario.name):
-        knowledge = read_knowledge(stage, seed)
-        samples, dann_seeds[str(seed)] = target_samples(stage, target, seed, transitions[transitions["seed"] == seed])
-        for part in (sample_rows("source", scenario.source.name, seed, knowledge.samples, knowledge.labels),
-                     sample_rows("target", target.name, seed, samples, None)):
+    for seed, (parts, dann_seed) in zip(stage.seeds, map_seeds(stage, samples_seed, stage.seeds, target, transitions,
+                                                                what=scenario.name)):
+        dann_seeds[str(seed)] = dann_seed
+        for part in parts:
             for key, values in part.items():
                 columns.setdefault(key, []).extend(values)
-        stage.log_run(scenario.name, "samples", seed, source=len(knowledge.labels), target=len(samples),
-                      source_width=knowledge.samples.x.shape[1], target_width=samples.x.shape[1])
     with stage.output(f"{stage.cfg.paths.samples}/{scenario.name}") as out:
         write_table(out / SAMPLES, columns, "samples", metadata=stage.metadata(scenario=scenario.name, dann_seeds=dann_seeds))
 

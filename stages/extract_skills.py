@@ -29,8 +29,9 @@ from datlan.envs import World, make_env
 from datlan.io import read_frame, save_model, write_graph, write_table
 from datlan.rng import make_rng
 from stages._common import EXPLORER, SKILL_IDS, TRANSITIONS, Stage, learn_record, seed_file, stage_main
+from stages._parallel import map_seeds
 
-__all__ = ["run", "main", "build_skills", "node_states", "labelled_graph", "read_skill_ids", "learn_gsl"]
+__all__ = ["run", "main", "skills_seed", "build_skills", "node_states", "labelled_graph", "read_skill_ids", "learn_gsl"]
 
 
 def build_skills(stage: Stage, env, seed: int) -> GSL:
@@ -63,33 +64,36 @@ def labelled_graph(agent: GSL, states: np.ndarray, env_name: str, seed: int) -> 
     return graph
 
 
+def skills_seed(stage: Stage, seed: int, env, transitions: pd.DataFrame) -> tuple:
+    """One seed's skills: ``(node states (N, d), region labels (N,), labelled graph, option
+    arrays)`` (a worker's item, :func:`stages._parallel.map_seeds`)."""
+    agent = build_skills(stage, env, seed)
+    explored = transitions[transitions["seed"] == seed]
+    if not np.array_equal(np.stack(explored["state"]), agent.transitions_.state):
+        raise RuntimeError(f"{env.name} seed {seed}: GSL's random episodes differ from explore@{env.name}'s")
+    states = node_states(env, agent)  # (N, d)
+    stage.log_run(env.name, GSL.name, seed, nodes=agent.graph_.n_nodes, regions=agent.regions_.n_regions,
+                  options=agent.options_.n_options)
+    arrays = {"regions.adjacency": agent.regions_.adjacency, "regions.border": agent.regions_.border,
+              **agent.options_.to_arrays()}
+    return states, agent.regions_.labels, labelled_graph(agent, states, env.name, seed), arrays
+
+
 def run(stage: Stage) -> None:
     env = make_env(stage.env)
     transitions = stage.read(read_frame, f"{stage.cfg.paths.explore}/{env.name}/{TRANSITIONS}",
                              f"explore@{env.name}", schema="exploration_transitions")
     rows = {k: [] for k in ("env", "seed", "node", "state", "skill_id")}
-    agents = {}
-    for seed in stage.progress(stage.seeds, env.name):
-        agent = build_skills(stage, env, seed)
-        explored = transitions[transitions["seed"] == seed]
-        if not np.array_equal(np.stack(explored["state"]), agent.transitions_.state):
-            raise RuntimeError(f"{env.name} seed {seed}: GSL's random episodes differ from explore@{env.name}'s")
-        states = node_states(env, agent)  # (N, d)
-        agents[seed] = agent, states
-        labels = agent.regions_.labels
+    built = map_seeds(stage, skills_seed, stage.seeds, env, transitions, what=env.name)
+    for seed, (states, labels, _, _) in zip(stage.seeds, built):
         for key, values in (("env", [env.name] * len(labels)), ("seed", [seed] * len(labels)),
                             ("node", range(len(labels))), ("state", list(states)), ("skill_id", labels)):
             rows[key].extend(values)
-        stage.log_run(env.name, GSL.name, seed, nodes=agent.graph_.n_nodes, regions=agent.regions_.n_regions,
-                      options=agent.options_.n_options)
     with stage.output(f"{stage.cfg.paths.skills}/{env.name}") as out:
         write_table(out / SKILL_IDS, rows, "skill_ids", metadata=stage.metadata(env=env.name))
-        for seed, (agent, states) in agents.items():
-            write_graph(out / seed_file("graph", seed, "json"), labelled_graph(agent, states, env.name, seed))
-            save_model(out / seed_file("options", seed), {
-                "regions.adjacency": agent.regions_.adjacency, "regions.border": agent.regions_.border,
-                **agent.options_.to_arrays(),
-            }, metadata=stage.metadata(env=env.name, seed=seed))
+        for seed, (_, _, graph, arrays) in zip(stage.seeds, built):
+            write_graph(out / seed_file("graph", seed, "json"), graph)
+            save_model(out / seed_file("options", seed), arrays, metadata=stage.metadata(env=env.name, seed=seed))
 
 
 def read_skill_ids(stage: Stage, env_name: str) -> pd.DataFrame:

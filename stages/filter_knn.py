@@ -26,8 +26,9 @@ from datlan.io import read_frame, write_table
 from datlan.transfer.knn import keep_mask
 from datlan.transfer.mapping import inter_task_mapping
 from stages._common import KEPT, PREDICTIONS, SAMPLES, Stage, domain_arrays, stage_main
+from stages._parallel import map_seeds
 
-__all__ = ["run", "main", "effects"]
+__all__ = ["run", "main", "filter_seed", "effects"]
 
 
 def effects(x: np.ndarray, env) -> np.ndarray:
@@ -40,34 +41,38 @@ def effects(x: np.ndarray, env) -> np.ndarray:
     return per_action[:, :, : d + 1]
 
 
-def run(stage: Stage) -> None:
+def filter_seed(stage: Stage, seed: int, samples: pd.DataFrame, predictions: pd.DataFrame) -> pd.DataFrame:
+    """One seed's ``kept_samples`` rows (a worker's item, :func:`stages._parallel.map_seeds`)."""
     scenario = stage.scenario
     source_env, target_env = make_env(scenario.source), make_env(scenario.target)
+    source_x, source = domain_arrays(samples, seed, "source")
+    target_x, _ = domain_arrays(samples, seed, "target")
+    mine = predictions[predictions["seed"] == seed]
+    src = mine[mine["domain"] == "source"].sort_values("index")
+    tgt = mine[mine["domain"] == "target"].sort_values("index")
+    z_source, z_target = np.stack(src["embedding"]), np.stack(tgt["embedding"])
+    labels = tgt["predicted_skill"].to_numpy(dtype=np.int64)
+    kept = keep_mask(z_target, labels, stage.cfg.knn)
+    mapping = inter_task_mapping(z_target[kept], z_source, effects(target_x, target_env)[kept],
+                                 effects(source_x, source_env), labels[kept],
+                                 source["label"].to_numpy(dtype=np.int64))
+    stage.log_run(scenario.name, "knn", seed, kept=int(kept.sum()), target=len(kept),
+                  skills=len(np.unique(labels[kept])))
+    return pd.DataFrame({
+        "scenario": scenario.name, "seed": np.full(kept.sum(), seed, dtype=np.int64),
+        "index": tgt["index"].to_numpy()[kept].astype(np.int64), "predicted_skill": labels[kept],
+        "source_index": mapping.source_index, "distance": np.sqrt(mapping.sq_distance),
+        "action_map": list(mapping.action_map.astype(np.int64)),
+    })
+
+
+def run(stage: Stage) -> None:
+    scenario = stage.scenario
     samples = stage.read(read_frame, f"{stage.cfg.paths.samples}/{scenario.name}/{SAMPLES}",
                          f"export_samples@{scenario.name}", schema="samples")
     predictions = stage.read(read_frame, f"{stage.cfg.paths.dann}/{scenario.name}/{PREDICTIONS}",
                              f"train_dann@{scenario.name}", schema="dann_predictions")
-    frames = []
-    for seed in stage.progress(stage.seeds, scenario.name):
-        source_x, source = domain_arrays(samples, seed, "source")
-        target_x, _ = domain_arrays(samples, seed, "target")
-        mine = predictions[predictions["seed"] == seed]
-        src = mine[mine["domain"] == "source"].sort_values("index")
-        tgt = mine[mine["domain"] == "target"].sort_values("index")
-        z_source, z_target = np.stack(src["embedding"]), np.stack(tgt["embedding"])
-        labels = tgt["predicted_skill"].to_numpy(dtype=np.int64)
-        kept = keep_mask(z_target, labels, stage.cfg.knn)
-        mapping = inter_task_mapping(z_target[kept], z_source, effects(target_x, target_env)[kept],
-                                     effects(source_x, source_env), labels[kept],
-                                     source["label"].to_numpy(dtype=np.int64))
-        frames.append(pd.DataFrame({
-            "scenario": scenario.name, "seed": np.full(kept.sum(), seed, dtype=np.int64),
-            "index": tgt["index"].to_numpy()[kept].astype(np.int64), "predicted_skill": labels[kept],
-            "source_index": mapping.source_index, "distance": np.sqrt(mapping.sq_distance),
-            "action_map": list(mapping.action_map.astype(np.int64)),
-        }))
-        stage.log_run(scenario.name, "knn", seed, kept=int(kept.sum()), target=len(kept),
-                      skills=len(np.unique(labels[kept])))
+    frames = map_seeds(stage, filter_seed, stage.seeds, samples, predictions, what=scenario.name)
     with stage.output(f"{stage.cfg.paths.knn}/{scenario.name}") as out:
         write_table(out / KEPT, pd.concat(frames, ignore_index=True), "kept_samples",
                     metadata=stage.metadata(scenario=scenario.name))

@@ -17,15 +17,16 @@ Writes ``<paths.baselines>/<env>/``
 
 from __future__ import annotations
 
-from datlan.agents.runner import run_seeds
+from datlan.agents.runner import LearningRecord, run_seeds
 from datlan.agents.sarsa import SarsaLambda
 from datlan.agents.scl import SkillChaining
 from datlan.config import BASELINE_AGENTS
 from datlan.envs import make_env
 from stages.extract_skills import learn_gsl, read_skill_ids
 from stages._common import Stage, available, record_summary, stage_main
+from stages._parallel import map_seeds
 
-__all__ = ["run", "main", "baseline_agents"]
+__all__ = ["run", "main", "baseline_agents", "learn_baseline"]
 
 
 def baseline_agents(stage: Stage, env_name: str) -> list[str]:
@@ -44,20 +45,25 @@ def baseline_agents(stage: Stage, env_name: str) -> list[str]:
     return [agent for agent in BASELINE_AGENTS if agent in wanted]
 
 
+def learn_baseline(stage: Stage, run: tuple[str, int], env, skill_ids) -> LearningRecord:
+    """The learning record of one ``(agent, seed)`` run (a worker's item,
+    :func:`stages._parallel.map_seeds`)."""
+    agent, seed = run
+    agents = stage.cfg.agents
+    if agent == "gsl":  # checked against the skills extract_skills saved
+        _, record = learn_gsl(stage, env, seed, skill_ids)
+    else:
+        make = {"sarsa": lambda seed: SarsaLambda(agents.sarsa), "scl": lambda seed: SkillChaining(agents.scl)}
+        (record,) = run_seeds(make[agent], env, [seed], stage.cfg.profile.n_episodes)
+    stage.log_run(env.name, agent, seed, **record_summary(record))
+    return record
+
+
 def run(stage: Stage) -> None:
     env = make_env(stage.env)
-    agents = stage.cfg.agents
     skill_ids = read_skill_ids(stage, env.name)
-    make = {"sarsa": lambda seed: SarsaLambda(agents.sarsa), "scl": lambda seed: SkillChaining(agents.scl)}
-    records = []
-    for agent in baseline_agents(stage, env.name):
-        for seed in stage.progress(stage.seeds, f"{env.name} {agent}"):
-            if agent == "gsl":  # checked against the skills extract_skills saved
-                _, record = learn_gsl(stage, env, seed, skill_ids)
-            else:
-                (record,) = run_seeds(make[agent], env, [seed], stage.cfg.profile.n_episodes)
-            records.append(record)
-            stage.log_run(env.name, agent, seed, **record_summary(record))
+    runs = [(agent, seed) for agent in baseline_agents(stage, env.name) for seed in stage.seeds]
+    records = map_seeds(stage, learn_baseline, runs, env, skill_ids, what=env.name)
     with stage.output(f"{stage.cfg.paths.baselines}/{env.name}") as out:
         stage.write_records(out, records, None, env=env.name)
 

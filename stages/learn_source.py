@@ -23,22 +23,27 @@ from datlan.envs import make_env
 from datlan.io import save_model
 from datlan.rng import make_rng
 from stages._common import Stage, record_summary, seed_file, stage_main
+from stages._parallel import map_seeds
 from stages.extract_skills import learn_gsl, read_skill_ids
 
-__all__ = ["run", "main"]
+__all__ = ["run", "main", "learn_seed"]
+
+
+def learn_seed(stage: Stage, seed: int, env, skill_ids) -> tuple:
+    """``(seed, GSL's arrays, the source knowledge's arrays, learning record)`` of one seed (a
+    worker's item, :func:`stages._parallel.map_seeds`)."""
+    agent, record = learn_gsl(stage, env, seed, skill_ids)
+    # The source samples query the simulator; both DATL_AN agents build them alike (checked in config).
+    knowledge = SourceKnowledge.from_gsl(agent, env, make_rng(seed, "source_samples", env.name),
+                                         stage.cfg.agents.datlan_mf.samples)
+    stage.log_run(env.name, GSL.name, seed, samples=len(knowledge.labels), **record_summary(record))
+    return seed, agent.arrays(), knowledge.to_arrays(), record
 
 
 def run(stage: Stage) -> None:
     env = make_env(stage.env)
     skill_ids = read_skill_ids(stage, env.name)
-    learned = []
-    for seed in stage.progress(stage.seeds, env.name):
-        agent, record = learn_gsl(stage, env, seed, skill_ids)
-        # The source samples query the simulator; both DATL_AN agents build them alike (checked in config).
-        knowledge = SourceKnowledge.from_gsl(agent, env, make_rng(seed, "source_samples", env.name),
-                                             stage.cfg.agents.datlan_mf.samples)
-        learned.append((seed, agent.arrays(), knowledge.to_arrays(), record))
-        stage.log_run(env.name, GSL.name, seed, samples=len(knowledge.labels), **record_summary(record))
+    learned = map_seeds(stage, learn_seed, stage.seeds, env, skill_ids, what=env.name)
     with stage.output(f"{stage.cfg.paths.source}/{env.name}") as out:
         for seed, arrays, knowledge, _ in learned:
             save_model(out / seed_file("gsl", seed), arrays, metadata=stage.metadata(env=env.name, seed=seed))

@@ -35,8 +35,9 @@ from datlan.io import read_frame, read_metadata, save_model
 from datlan.transfer.mapping import InterTaskMapping
 from stages import export_samples
 from stages._common import KEPT, PREDICTIONS, SAMPLES, Stage, learn_record, record_summary, seed_file, stage_main
+from stages._parallel import map_seeds
 
-__all__ = ["run", "main", "transfer_inputs"]
+__all__ = ["run", "main", "transfer_inputs", "learn_transfer"]
 
 
 def transfer_inputs(predictions: pd.DataFrame, kept: pd.DataFrame, seed: int, dann_seed: int,
@@ -62,6 +63,22 @@ def transfer_inputs(predictions: pd.DataFrame, kept: pd.DataFrame, seed: int, da
     return TransferInputs(int(dann_seed), target_labels, mask, mapping)
 
 
+def learn_transfer(stage: Stage, run: tuple[str, int], env, predictions: pd.DataFrame, kept: pd.DataFrame,
+                   dann_seeds: dict) -> tuple:
+    """``(learning record, learned arrays)`` of one ``(agent, seed)`` run (a worker's item,
+    :func:`stages._parallel.map_seeds`)."""
+    name, seed = run
+    scenario = stage.scenario
+    knowledge = export_samples.read_knowledge(stage, seed)
+    transfer = transfer_inputs(predictions, kept, seed, dann_seeds[str(seed)], scenario.name)
+    agent = DatlanAgent(getattr(stage.cfg.agents, name), knowledge, name=name, transfer=transfer)
+    record = learn_record(agent, env, seed, stage.cfg.profile.n_episodes)
+    t = agent.transfer_
+    stage.log_run(scenario.name, name, seed, admissible=int(t.admissible.sum()),
+                  options=len(t.source_option), **record_summary(record))
+    return record, agent.arrays()
+
+
 def run(stage: Stage) -> None:
     scenario = stage.scenario
     env = make_env(scenario.target)
@@ -72,18 +89,10 @@ def run(stage: Stage) -> None:
     kept = stage.read(read_frame, f"{stage.cfg.paths.knn}/{scenario.name}/{KEPT}",
                       f"filter_knn@{scenario.name}", schema="kept_samples")
     agents = [a for a in TRANSFER_AGENTS if a in scenario.agents]
-    records, models = [], {}
-    for seed in stage.progress(stage.seeds, scenario.name):
-        knowledge = export_samples.read_knowledge(stage, seed)
-        transfer = transfer_inputs(predictions, kept, seed, dann_seeds[str(seed)], scenario.name)
-        for name in agents:
-            agent = DatlanAgent(getattr(stage.cfg.agents, name), knowledge, name=name, transfer=transfer)
-            record = learn_record(agent, env, seed, stage.cfg.profile.n_episodes)
-            records.append(record)
-            models[seed_file(name, seed)] = agent.arrays()
-            t = agent.transfer_
-            stage.log_run(scenario.name, name, seed, admissible=int(t.admissible.sum()),
-                          options=len(t.source_option), **record_summary(record))
+    runs = [(name, seed) for seed in stage.seeds for name in agents]
+    learned = map_seeds(stage, learn_transfer, runs, env, predictions, kept, dann_seeds, what=scenario.name)
+    records = [record for record, _ in learned]
+    models = {seed_file(name, seed): arrays for (name, seed), (_, arrays) in zip(runs, learned)}
     with stage.output(f"{stage.cfg.paths.target}/{scenario.name}") as out:
         for file, arrays in models.items():
             save_model(out / file, arrays, metadata=stage.metadata(scenario=scenario.name))

@@ -19,8 +19,9 @@ from datlan.io import read_frame, read_metadata, save_model, write_table
 from datlan.io.mcap import McapWriter
 from datlan.transfer.dann import DANN
 from stages._common import PREDICTIONS, SAMPLES, TRAINING, Stage, domain_arrays, seed_file, stage_main
+from stages._parallel import map_seeds
 
-__all__ = ["run", "main", "prediction_rows", "checkpoint_messages"]
+__all__ = ["run", "main", "train_seed", "prediction_rows", "checkpoint_messages"]
 
 
 def prediction_rows(dann: DANN, scenario: str, seed: int, domain: str, x: np.ndarray, index: np.ndarray) -> dict:
@@ -50,28 +51,39 @@ def checkpoint_messages(seed: int, history: dict[str, np.ndarray]) -> list[dict]
     } for k in range(len(history["step"]))]
 
 
+def train_seed(stage: Stage, seed: int, samples: pd.DataFrame, dann_seeds: dict) -> tuple:
+    """One seed's DANN: ``(weights as numpy arrays, its config, checkpoint messages, prediction
+    tables)`` (a worker's item, :func:`stages._parallel.map_seeds`; numpy, not tensors, travels
+    back from a worker)."""
+    name = stage.scenario.name
+    source_x, source = domain_arrays(samples, seed, "source")
+    target_x, target = domain_arrays(samples, seed, "target")
+    # The seed a DATL_AN agent draws for its DANN after building its samples (export_samples).
+    dann = DANN(stage.cfg.dann).fit(source_x, source["label"].to_numpy(dtype=np.int64), target_x,
+                                    seed=dann_seeds[str(seed)])
+    weights = {key: value.detach().cpu().numpy().copy() for key, value in dann.state_dict().items()}
+    frames = [pd.DataFrame(prediction_rows(dann, name, seed, domain, x, rows["index"].to_numpy()))
+              for domain, x, rows in (("source", source_x, source), ("target", target_x, target))]
+    stage.log_run(name, "dann", seed, selected_step=dann.selected_step_,
+                  domain_accuracy=dann.domain_accuracy(source_x, target_x))
+    return weights, dann.config_dict(), checkpoint_messages(seed, dann.history_), frames
+
+
 def run(stage: Stage) -> None:
     name = stage.scenario.name
     path, producer = f"{stage.cfg.paths.samples}/{name}/{SAMPLES}", f"export_samples@{name}"
     samples = stage.read(read_frame, path, producer, schema="samples")
     dann_seeds = stage.read(read_metadata, path, producer)["dann_seeds"]
     metadata = stage.metadata(scenario=name)
+    trained = map_seeds(stage, train_seed, stage.seeds, samples, dann_seeds, what=name)
     with stage.output(f"{stage.cfg.paths.dann}/{name}") as out:
         tables = []
         with McapWriter(out / TRAINING, metadata=metadata) as log:
-            for seed in stage.progress(stage.seeds, name):
-                source_x, source = domain_arrays(samples, seed, "source")
-                target_x, target = domain_arrays(samples, seed, "target")
-                # The seed a DATL_AN agent draws for its DANN after building its samples (export_samples).
-                dann = DANN(stage.cfg.dann).fit(source_x, source["label"].to_numpy(dtype=np.int64), target_x,
-                                                seed=dann_seeds[str(seed)])
-                save_model(out / seed_file("model", seed), dann.state_dict(), metadata=dann.config_dict())
-                for k, message in enumerate(checkpoint_messages(seed, dann.history_)):
+            for seed, (weights, config, messages, frames) in zip(stage.seeds, trained):
+                save_model(out / seed_file("model", seed), weights, metadata=config)
+                for k, message in enumerate(messages):
                     log.write(f"/dann/seed_{seed}", "dann_epoch", message, index=k)
-                for domain, x, rows in (("source", source_x, source), ("target", target_x, target)):
-                    tables.append(pd.DataFrame(prediction_rows(dann, name, seed, domain, x, rows["index"].to_numpy())))
-                stage.log_run(name, "dann", seed, selected_step=dann.selected_step_,
-                              domain_accuracy=dann.domain_accuracy(source_x, target_x))
+                tables.extend(frames)
         write_table(out / PREDICTIONS, pd.concat(tables, ignore_index=True), "dann_predictions", metadata=metadata)
 
 
