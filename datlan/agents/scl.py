@@ -60,8 +60,8 @@ from numba import njit
 
 from datlan.agents.initiation import InitiationConfig, fit_logistic, initiation_logit
 from datlan.agents.runner import Evaluation, LearningCurve, Trajectory
-from datlan.agents.sarsa import feature_table, state_features
-from datlan.envs.core import FOURROOM, env_reset, env_scale, env_step
+from datlan.agents.sarsa import feature_table, repeat_cycle, state_features
+from datlan.envs.core import FOURROOM, env_reset, env_scale, env_state_index, env_step, env_success
 from datlan.envs.world import World
 from datlan.features.fourier import FourierBasis, FourierConfig, fourier_coefficients, fourier_features
 
@@ -530,7 +530,7 @@ def scl_episodes(
     coef_opt, scale_opt, table_opt, clf_coef,
     gamma, lam, epsilon, bonus, timeout, gestation_hits, window, negative_window, coverage_goal,
     intra_option, l2, max_iter, tol, n_episodes, rng,
-    out_returns, out_steps, out_option_steps, out_n_trained, out_coverage,
+    out_returns, out_steps, out_option_steps, out_n_trained, out_coverage, out_success,
 ):
     """Learn for ``n_episodes`` episodes (module docstring), updating arrays in place.
 
@@ -546,6 +546,8 @@ def scl_episodes(
     out_coverage : (E,) float64
         Return, primitive steps, steps inside options, trained options and coverage at the
         end of each episode.
+    out_success : (E,) bool
+        The episode ended in success (``env_success``: the goal, a victory).
     """
     n_actions = params.n_actions
     n_options = chain.status.shape[0]
@@ -687,6 +689,7 @@ def scl_episodes(
         out_returns[i] = total
         out_steps[i] = t
         out_option_steps[i] = in_options
+        out_success[i] = done and env_success(params, state)  # the step's swap put s' in state
         n_trained = 0
         for o in range(n_options):
             if chain.status[o] == TRAINED:
@@ -696,15 +699,56 @@ def scl_episodes(
 
 
 @njit(cache=True)
+def _n_best(q, n):
+    """How many of ``q[:n]`` equal their maximum, counted as :func:`_greedy_choice` counts ties."""
+    best = -np.inf
+    n_ties = 0
+    for i in range(n):
+        if q[i] > best:
+            best = q[i]
+            n_ties = 1
+        elif q[i] == best:
+            n_ties += 1
+    return n_ties
+
+
+@njit(cache=True)
+def _option_action_tied(w, psi, rng):
+    """:func:`_option_action` (the same values and draws), and whether a tie drew from ``rng``."""
+    q = np.dot(w, psi)  # (A,)
+    best = q.max()
+    n_ties = 0
+    for a in range(q.shape[0]):
+        if q[a] == best:
+            n_ties += 1
+    pick = rng.integers(0, n_ties) if n_ties > 1 else 0
+    for a in range(q.shape[0]):
+        if q[a] == best:
+            if pick == 0:
+                return a, n_ties > 1
+            pick -= 1
+    return q.shape[0] - 1, n_ties > 1
+
+
+@njit(cache=True)
 def scl_greedy_rollout(
     params, chain, top_w, coef_top, table_top, coef_opt, table_opt, clf_coef, timeout,
-    start, max_steps, rng, noise, out_states, out_actions, out_rewards, out_choices,
+    start, max_steps, rng, noise, out_states, out_actions, out_rewards, out_choices, closed_form,
 ):
     """A greedy episode (no learning, the chain frozen) from ``start``.
 
     Fills ``out_states`` (max_steps + 1, d) and ``out_actions``, ``out_rewards``,
     ``out_choices`` (max_steps,) with the primitive action, reward and running choice of each
-    step; returns ``(T, done)``.
+    step; returns ``(T, done, closed_from)``.
+
+    ``closed_form`` (Four Room only: deterministic moves that draw nothing): at a top-level
+    decision everything that follows (the choice, the option's actions, its end by target,
+    timeout or episode end) is a function of the state alone, unless a tie draws from ``rng``.
+    A decision in the state of an earlier decision at step ``j``, with no tie drawn since,
+    starts a cycle that repeats to the cap: steps ``closed_from = t .. max_steps - 1`` are
+    filled by repeating steps ``j .. t - 1`` (:func:`datlan.agents.sarsa.repeat_cycle`) instead
+    of being run (``closed_from = -1``: the episode ran to its end). The arrays, ``(T, done)``
+    and the generator's state are those of the full run (tests/agents/test_scl.py).
     """
     n_actions = params.n_actions
     n_options = chain.status.shape[0]
@@ -714,15 +758,30 @@ def scl_greedy_rollout(
     inside = np.zeros(n_options, dtype=np.bool_)
     avail = np.empty(n_actions + n_options, dtype=np.int64)
     q_buf = np.empty(n_actions + n_options)
+    loops = closed_form and params.kind == FOURROOM
+    seen = np.full(params.walls.size * params.n_headings if loops else 0, -1, dtype=np.int64)  # last decision step
+    ties_before = np.empty(max_steps + 1 if loops else 0, dtype=np.int64)  # ties drawn before step t
+    ties = 0
     out_states[0] = start
     t = 0
     done = False
     while t < max_steps and not done:
+        if loops:
+            index = env_state_index(params, out_states[t])
+            first = seen[index]
+            if first >= 0 and ties_before[first] == ties:
+                repeat_cycle(first, t, max_steps, out_states, out_actions, out_rewards)
+                for m in range(t, max_steps):
+                    out_choices[m] = out_choices[m - (t - first)]
+                return max_steps, False, t
+            seen[index] = t
+            ties_before[t] = ties
         state_features(params, coef_top, table_top, out_states[t], x, phi)
         env_scale(params, out_states[t], x)
         _membership(chain, clf_coef, x, inside)
         n_avail = _available(chain, inside, n_actions, avail)
         choice = _greedy_choice(top_w, phi, avail, n_avail, q_buf, rng)
+        ties += _n_best(q_buf, n_avail) > 1
         running = choice - n_actions
         duration = 0
         while True:
@@ -730,7 +789,8 @@ def scl_greedy_rollout(
                 action = choice
             else:
                 state_features(params, coef_opt, table_opt, out_states[t], x, psi)
-                action = _option_action(chain.weights[running], psi, rng)
+                action, tied = _option_action_tied(chain.weights[running], psi, rng)
+                ties += tied
             reward, done = env_step(params, out_states[t], action, rng, noise, out_states[t + 1])
             out_actions[t] = action
             out_rewards[t] = reward
@@ -743,7 +803,7 @@ def scl_greedy_rollout(
             _membership(chain, clf_coef, x, inside)
             if _reached(chain, running, False, False, inside):
                 break
-    return t, done
+    return t, done, -1
 
 
 class SkillChaining:
@@ -812,6 +872,7 @@ class SkillChaining:
         option_steps = np.empty(n_episodes, dtype=np.int64)  # (E,)
         n_trained = np.empty(n_episodes, dtype=np.int64)  # (E,)
         coverage = np.empty(n_episodes)  # (E,)
+        success = np.empty(n_episodes, dtype=np.bool_)  # (E,)
         scl_episodes(
             env.params, self.chain_, self.top_weights_, self.top_alpha_,
             self.top_basis_.coefficients_, self.top_basis_.alpha_scale_, self.top_table_,
@@ -819,12 +880,12 @@ class SkillChaining:
             self.clf_coefficients_, cfg.gamma, cfg.lam, cfg.epsilon, cfg.subgoal_bonus,
             cfg.option_timeout, cfg.gestation_hits, cfg.positive_window, cfg.negative_window,
             cfg.coverage, cfg.intra_option, init.l2, init.max_iter, init.tol, n_episodes, rng,
-            returns, steps, option_steps, n_trained, coverage,
+            returns, steps, option_steps, n_trained, coverage, success,
         )
         self.n_trained_ = np.concatenate([self.n_trained_, n_trained])
         self.coverage_ = np.concatenate([self.coverage_, coverage])
         self.option_steps_ = np.concatenate([self.option_steps_, option_steps])
-        curve = LearningCurve.from_steps(returns, steps, offset=self.interactions_)
+        curve = LearningCurve.from_steps(returns, steps, offset=self.interactions_, success=success)
         self.interactions_ = int(curve.interactions[-1]) if n_episodes else self.interactions_
         return curve
 
@@ -834,18 +895,20 @@ class SkillChaining:
         logits = np.cos(np.pi * x @ self.clf_coefficients_.T) @ self.chain_.clf_weights.T  # (N, O)
         return (logits > 0.0) & (self.chain_.status == TRAINED)[None, :]
 
-    def rollout(self, env: World, start: np.ndarray, rng: np.random.Generator, noise: bool = False, max_steps: int | None = None) -> Trajectory:
-        """A greedy episode from ``start`` (reward noise off by default)."""
+    def rollout(self, env: World, start: np.ndarray, rng: np.random.Generator, noise: bool = False, max_steps: int | None = None,
+                closed_form: bool = True) -> Trajectory:
+        """A greedy episode from ``start`` (reward noise off by default); ``closed_form=False``
+        runs a looping Four Room episode out instead of repeating its cycle (same result)."""
         cap = env.max_steps if max_steps is None else int(max_steps)
         states = np.empty((cap + 1, env.state_dim))  # (T + 1, d)
         actions = np.empty(cap, dtype=np.int64)
         rewards = np.empty(cap)
         choices = np.empty(cap, dtype=np.int64)
-        n, done = scl_greedy_rollout(
+        n, done, _ = scl_greedy_rollout(
             env.params, self.chain_, self.top_weights_, self.top_basis_.coefficients_, self.top_table_,
             self.option_basis_.coefficients_, self.option_table_, self.clf_coefficients_,
             self.config.option_timeout, np.asarray(start, dtype=np.float64), cap, rng, noise,
-            states, actions, rewards, choices,
+            states, actions, rewards, choices, closed_form,
         )
         return Trajectory(states[: n + 1].copy(), actions[:n].copy(), rewards[:n].copy(), bool(done))
 

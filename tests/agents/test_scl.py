@@ -23,6 +23,7 @@ from datlan.agents.scl import (
     _harvest,
     _reached,
     new_chain,
+    scl_greedy_rollout,
     scl_plain,
     task_success,
 )
@@ -220,6 +221,96 @@ def test_runs_in_every_world(name):
     assert curve.steps.shape == (2,) and (curve.steps >= 1).all()
     trajectory = agent.rollout(env, env.eval_starts[0], make_rng(0, "eval"), max_steps=50)
     assert 1 <= trajectory.steps <= 50
+
+
+# ---------------------------------------------------------------------------- closed-form evaluation
+
+
+def rollouts(agent, env, starts, seed, cap):
+    """Closed-form and full greedy episodes from ``starts`` (one generator each, as an
+    evaluation runs them): asserts they agree and returns where each closed form began."""
+    fast_rng, full_rng = make_rng(seed, "eval"), make_rng(seed, "eval")
+    began = []
+    for start in starts:
+        runs = []
+        for rng, closed_form in ((fast_rng, True), (full_rng, False)):
+            states, actions = np.empty((cap + 1, env.state_dim)), np.empty(cap, dtype=np.int64)
+            rewards, choices = np.empty(cap), np.empty(cap, dtype=np.int64)
+            n, done, closed_from = scl_greedy_rollout(
+                env.params, agent.chain_, agent.top_weights_, agent.top_basis_.coefficients_, agent.top_table_,
+                agent.option_basis_.coefficients_, agent.option_table_, agent.clf_coefficients_,
+                agent.config.option_timeout, np.asarray(start, dtype=np.float64), cap, rng, False,
+                states, actions, rewards, choices, closed_form)
+            runs.append(((n, done), states[: n + 1], actions[:n], rewards[:n], choices[:n], closed_from))
+        fast, full = runs
+        assert fast[0] == full[0] and full[-1] == -1
+        for a, b in zip(fast[1:5], full[1:5]):
+            assert np.array_equal(a, b)
+        began.append(fast[-1])
+    assert fast_rng.bit_generator.state == full_rng.bit_generator.state
+    return np.array(began)
+
+
+def trained_everywhere(env, config=SclConfig()):
+    """An agent whose option 0 (target: the goal) is trained and may start anywhere."""
+    agent = SkillChaining(config)
+    agent._setup(env)
+    agent.chain_.status[0] = TRAINED
+    agent.chain_.n_created[0] = 1
+    agent.chain_.clf_weights[0, 0] = 1.0  # feature 0 is the constant: logit 1 everywhere
+    return agent
+
+
+def test_closed_form_of_an_option_that_bumps_a_wall_until_its_timeout():
+    """Option 0 chosen everywhere, its policy 'north': from a start ``d`` cells below a wall it
+    walks up and bumps the wall until its timeout; the next two decisions are at the wall cell,
+    so the closed form starts at the third, step ``2 * timeout`` (``timeout`` when ``d = 0``)."""
+    env = world("classic")
+    config = SclConfig(option_timeout=30)
+    agent = trained_everywhere(env, config)
+    constant = np.flatnonzero((agent.top_basis_.coefficients_ == 0).all(axis=1))[0]
+    option_constant = np.flatnonzero((agent.option_basis_.coefficients_ == 0).all(axis=1))[0]
+    agent.top_weights_[env.n_actions, constant] = 100.0
+    agent.chain_.weights[0, 0, option_constant] = 1.0  # north, untied
+    walls, goal = env.params.walls, tuple(env.params.goal)
+    starts, expected = [], []
+    for start in env.eval_starts:
+        row, col = int(start[0]), int(start[1])
+        d = 0
+        while not walls[row - d - 1, col] and (row - d - 1, col) != goal:
+            d += 1
+        if (row - d - 1, col) != goal and d < config.option_timeout:
+            starts.append(start)
+            expected.append(2 * config.option_timeout if d > 0 else config.option_timeout)
+    assert len(starts) > 20
+    np.testing.assert_array_equal(rollouts(agent, env, starts, 0, 400), expected)
+
+
+def test_closed_form_equals_the_full_run_for_random_and_tied_policies():
+    env = world("classic")
+    rng = np.random.default_rng(0)
+    closed = 0
+    for trial in range(6):
+        agent = trained_everywhere(env, SclConfig(option_timeout=(5, 100)[trial % 2]))
+        agent.top_weights_[:] = rng.normal(size=agent.top_weights_.shape)
+        agent.chain_.weights[:] = rng.normal(size=agent.chain_.weights.shape)
+        if trial >= 4:
+            agent.chain_.weights[0, 1] = agent.chain_.weights[0, 0]  # the option's north and south tie
+        began = rollouts(agent, env, env.eval_starts[::5], trial, 500)
+        closed += (began >= 0).sum()
+    assert closed > 0
+
+
+def test_closed_form_equals_the_full_run_for_a_learned_agent():
+    env = world("classic", "max_steps=2000")
+    agent = SkillChaining()
+    agent.learn(env, 15, make_rng(0, "scl", "classic"))
+    began = rollouts(agent, env, env.eval_starts, 2, 2000)
+    assert (began >= 0).any()
+    evaluation = agent.evaluate(env, make_rng(3))
+    full_rng = make_rng(3)
+    full = [agent.rollout(env, s, full_rng, closed_form=False) for s in env.eval_starts[:5]]
+    assert [t.rewards.tolist() for t in full] == [t.rewards.tolist() for t in evaluation.trajectories[:5]]
 
 
 # ---------------------------------------------------------------------------- learning
