@@ -17,3 +17,11 @@ reward: table2            # table2 (default) or eq9 (the literal reading of the 
 max_steps: 200            # SPEC 3: an episode ends after 200 steps
 explore_max_steps: 200    # random episodes are capped like learning episodes
 n_eval_episodes: 10       # greedy evaluation episodes from the single start (ours)
+# Actions that cannot act as named (docs/diagnosis_combat.md). With the old rules (keep, stay)
+# such a fire changes nothing and the learner's greedy policies loop on it in S6 and S7.
+dead_target: nearest      # move/fire at a dead enemy act on the nearest living one (paper section 5:
+                          # a killed unit "should be eliminated"); old rule: keep
+fire_out_of_range: approach  # fire at a living enemy out of range steps toward it (an attack
+                             # order, paper: "if the enemy is within the weapon range ... the
+                             # agent will fire at it"); old rule: stay (nothing happens)
+wasted_fire_reward: 0.0   # added when a fire does nothing; eq. 9 has no such term (-9 was tried: worse)

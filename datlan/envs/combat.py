@@ -7,11 +7,24 @@ stays), ``retreat`` (a step toward the agent's start). Then every living enemy w
 within ``enemy_range`` fires, hitting with ``hit_prob`` for 1 HP. The episode ends on victory
 (all enemies dead) or the agent's death; the cap ``max_steps`` is a truncation.
 
+Actions that cannot act as named (docs/diagnosis_combat.md), chosen in the config:
+
+- ``dead_target``: ``nearest`` (default): ``move_i`` and ``fire_i`` at a dead enemy act on the
+  nearest living enemy instead (a killed unit is eliminated, paper section 5); ``keep``: they
+  act on the dead enemy (a move walks to its position, a fire does nothing).
+- ``fire_out_of_range``: ``approach`` (default): firing at a living enemy out of range steps
+  toward it, as ``move_i`` does (an attack order); ``stay``: it does nothing.
+- ``wasted_fire_reward`` is added to the reward of a fire that does nothing (default 0).
+
+With ``keep`` and ``stay`` (the old rules) a fire out of range or at a dead enemy leaves the
+state unchanged, and the greedy policies of the paper's learner loop on it (the diagnosis).
+
 State, ``d = 3 + 3n + 2``: ``(x, y, HP)`` of the agent, ``(x_i, y_i, HP_i)`` of each enemy, then
 the agent's and the enemies' weapon ranges. Enemy positions and the ranges are constant within
 a game and are masked out of ``feature_mask`` (they stay in the state, hence in DANN samples).
 
-Random draws per step, in order: the agent's shot (only when it is fired), each in-range living
+Random draws per step, in order: the agent's shot (only when it is fired at a living enemy within
+range; never when a fire approaches or does nothing), each in-range living
 enemy's shot in enemy order (only while the agent lives), then one normal reward noise draw when
 ``noise`` is on and ``noise_sigma > 0``.
 
@@ -31,13 +44,26 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from datlan.envs.core import COMBAT, REWARD_EQ9, REWARD_TABLE2, EnvParams
+from datlan.envs.core import (
+    COMBAT,
+    DEAD_KEEP,
+    DEAD_NEAREST,
+    FIRE_APPROACH,
+    FIRE_STAY,
+    REWARD_EQ9,
+    REWARD_TABLE2,
+    EnvParams,
+)
 from datlan.envs.world import World
 
-__all__ = ["CombatConfig", "Combat", "REWARD_KINDS"]
+__all__ = ["CombatConfig", "Combat", "REWARD_KINDS", "FIRE_RULES", "DEAD_RULES"]
 
 #: Config names of the reward readings and their ``EnvParams.reward_kind`` codes.
 REWARD_KINDS = {"table2": REWARD_TABLE2, "eq9": REWARD_EQ9}
+#: Config names of what a fire at a living enemy out of range does (``EnvParams.fire_out_of_range``).
+FIRE_RULES = {"stay": FIRE_STAY, "approach": FIRE_APPROACH}
+#: Config names of what a move or fire at a dead enemy does (``EnvParams.dead_target``).
+DEAD_RULES = {"keep": DEAD_KEEP, "nearest": DEAD_NEAREST}
 
 
 @dataclass(frozen=True)
@@ -52,6 +78,12 @@ class CombatConfig:
         Enemy positions (SPEC 1).
     n_eval_episodes : int
         Greedy evaluation episodes, all from the single start state.
+    fire_out_of_range : str
+        ``approach`` or ``stay`` (module docstring).
+    dead_target : str
+        ``nearest`` or ``keep`` (module docstring).
+    wasted_fire_reward : float
+        Added to the reward of a fire that does nothing.
     """
 
     name: str
@@ -73,10 +105,19 @@ class CombatConfig:
     max_steps: int = 200
     explore_max_steps: int = 200
     n_eval_episodes: int = 10
+    fire_out_of_range: str = "approach"
+    dead_target: str = "nearest"
+    wasted_fire_reward: float = 0.0
 
     def __post_init__(self) -> None:
         if self.reward not in REWARD_KINDS:
             raise ValueError(f"reward must be one of {sorted(REWARD_KINDS)}, got {self.reward!r}")
+        if self.fire_out_of_range not in FIRE_RULES:
+            raise ValueError(
+                f"fire_out_of_range must be one of {sorted(FIRE_RULES)}, got {self.fire_out_of_range!r}"
+            )
+        if self.dead_target not in DEAD_RULES:
+            raise ValueError(f"dead_target must be one of {sorted(DEAD_RULES)}, got {self.dead_target!r}")
         if len(self.enemies) < 1:
             raise ValueError("a combat game needs at least one enemy; set enemies: [[x, y], ...]")
         if not 0.0 <= self.hit_prob <= 1.0:
@@ -162,6 +203,9 @@ class Combat(World):
             victory_bonus=float(config.victory_bonus),
             noise_sigma=float(config.noise_sigma),
             reward_kind=REWARD_KINDS[config.reward],
+            fire_out_of_range=FIRE_RULES[config.fire_out_of_range],
+            dead_target=DEAD_RULES[config.dead_target],
+            wasted_fire_reward=float(config.wasted_fire_reward),
         )
 
     def _move_toward(self, s: np.ndarray, target: np.ndarray) -> None:
@@ -172,23 +216,46 @@ class Combat(World):
             s[0] = min(max(s[0] + dx / dist * length, 0.0), self.config.arena_size)
             s[1] = min(max(s[1] + dy / dist * length, 0.0), self.config.arena_size)
 
+    def _nearest_living(self, s: np.ndarray, i: int) -> int:
+        """``i`` if enemy i is alive, else the nearest living enemy (the lowest index on a tie);
+        ``i`` itself when every enemy is dead (a terminal state)."""
+        if s[3 + 3 * i + 2] > 0.0:
+            return i
+        best, best_dist = i, np.inf
+        for j in range(self.n_enemies):
+            if s[3 + 3 * j + 2] <= 0.0:
+                continue
+            dx, dy = self.enemy_pos[j, 0] - s[0], self.enemy_pos[j, 1] - s[1]
+            dist = np.sqrt(dx * dx + dy * dy)
+            if dist < best_dist:
+                best, best_dist = j, dist
+        return best
+
     def step(self, state, action, rng, noise=True):
         """Plain dynamics ``(s', r, done)``, drawing from ``rng`` as the module docstring says."""
         cfg = self.config
         n = self.n_enemies
         s = np.array(state, dtype=np.float64)
         dealt = kills = 0.0
-        if action < n:
-            self._move_toward(s, self.enemy_pos[action])
-        elif action < 2 * n:
-            i = action - n
-            hp = 3 + 3 * i + 2
-            dx, dy = self.enemy_pos[i, 0] - s[0], self.enemy_pos[i, 1] - s[1]
-            if s[hp] > 0.0 and np.sqrt(dx * dx + dy * dy) <= cfg.agent_range:
-                if rng.random() < cfg.hit_prob:
-                    s[hp] -= 1.0
-                    dealt = 1.0
-                    kills = 1.0 if s[hp] <= 0.0 else 0.0
+        wasted = False
+        if action < 2 * n:
+            i = action if action < n else action - n
+            if cfg.dead_target == "nearest":
+                i = self._nearest_living(s, i)
+            if action < n:
+                self._move_toward(s, self.enemy_pos[i])
+            else:
+                hp = 3 + 3 * i + 2
+                dx, dy = self.enemy_pos[i, 0] - s[0], self.enemy_pos[i, 1] - s[1]
+                if s[hp] > 0.0 and np.sqrt(dx * dx + dy * dy) <= cfg.agent_range:
+                    if rng.random() < cfg.hit_prob:
+                        s[hp] -= 1.0
+                        dealt = 1.0
+                        kills = 1.0 if s[hp] <= 0.0 else 0.0
+                elif s[hp] > 0.0 and cfg.fire_out_of_range == "approach":
+                    self._move_toward(s, self.enemy_pos[i])
+                else:
+                    wasted = True
         else:
             self._move_toward(s, np.asarray(cfg.agent_start, dtype=np.float64))
         taken = 0.0
@@ -217,4 +284,6 @@ class Combat(World):
         else:
             ra = rng.normal(0.0, cfg.noise_sigma) if draw else 0.0
             reward = cfg.damage_reward * (dealt - n * taken + n * (ra + cfg.step_reward))
+        if wasted:
+            reward += cfg.wasted_fire_reward
         return s, float(reward), bool(done)

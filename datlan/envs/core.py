@@ -23,6 +23,10 @@ __all__ = [
     "COMBAT",
     "REWARD_TABLE2",
     "REWARD_EQ9",
+    "FIRE_STAY",
+    "FIRE_APPROACH",
+    "DEAD_KEEP",
+    "DEAD_NEAREST",
     "EnvParams",
     "env_step",
     "env_reset",
@@ -39,6 +43,15 @@ COMBAT = 1
 REWARD_TABLE2 = 0
 #: ``EnvParams.reward_kind``: the literal reading of the printed eq. 9 (SPEC 3 alternative).
 REWARD_EQ9 = 1
+#: ``EnvParams.fire_out_of_range``: firing at a living enemy out of range does nothing (old rule).
+FIRE_STAY = 0
+#: ``EnvParams.fire_out_of_range``: firing at a living enemy out of range steps toward it, as
+#: ``move_i`` does (an attack order; docs/diagnosis_combat.md).
+FIRE_APPROACH = 1
+#: ``EnvParams.dead_target``: move and fire at a dead enemy act on it as if alive (old rule).
+DEAD_KEEP = 0
+#: ``EnvParams.dead_target``: move and fire at a dead enemy act on the nearest living enemy.
+DEAD_NEAREST = 1
 
 # Headings of the oriented agent, clockwise: north, east, south, west.
 _HEADING_DROW = np.array([-1, 0, 1, 0], dtype=np.int64)
@@ -82,6 +95,11 @@ class EnvParams(NamedTuple):
     victory_bonus: float
     noise_sigma: float  # std of the reward noise when noise is on
     reward_kind: int  # REWARD_TABLE2 or REWARD_EQ9
+    # What actions do that cannot act as named (docs/diagnosis_combat.md). The defaults are the
+    # old rules, so that a world that does not set them (Four Room) keeps one numba type.
+    fire_out_of_range: int = 0  # FIRE_STAY or FIRE_APPROACH
+    dead_target: int = 0  # DEAD_KEEP or DEAD_NEAREST
+    wasted_fire_reward: float = 0.0  # added to the reward of a fire that cannot happen
 
 
 @njit(cache=True, inline="always")
@@ -128,25 +146,53 @@ def _move_toward(params, out, tx, ty):
 
 
 @njit(cache=True, inline="always")
+def _nearest_living(params, state, i):
+    """``i`` if enemy i is alive, else the nearest living enemy (the lowest index on a tie);
+    ``i`` itself when every enemy is dead (a terminal state)."""
+    if state[3 + 3 * i + 2] > 0.0:
+        return i
+    best = i
+    best_dist = np.inf
+    for j in range(params.enemy_pos.shape[0]):
+        if state[3 + 3 * j + 2] <= 0.0:
+            continue
+        dx = params.enemy_pos[j, 0] - state[0]
+        dy = params.enemy_pos[j, 1] - state[1]
+        dist = np.sqrt(dx * dx + dy * dy)
+        if dist < best_dist:
+            best_dist = dist
+            best = j
+    return best
+
+
+@njit(cache=True, inline="always")
 def _combat_step(params, state, action, rng, noise, out):
     n = params.enemy_pos.shape[0]
     for j in range(state.shape[0]):
         out[j] = state[j]
     dealt = 0.0
     kills = 0.0
-    if action < n:  # move toward enemy i
-        _move_toward(params, out, params.enemy_pos[action, 0], params.enemy_pos[action, 1])
-    elif action < 2 * n:  # fire at enemy i
-        i = action - n
-        hp_index = 3 + 3 * i + 2
-        dx = params.enemy_pos[i, 0] - out[0]
-        dy = params.enemy_pos[i, 1] - out[1]
-        if out[hp_index] > 0.0 and np.sqrt(dx * dx + dy * dy) <= params.agent_range:
-            if rng.random() < params.hit_prob:
-                out[hp_index] -= 1.0
-                dealt = 1.0
-                if out[hp_index] <= 0.0:
-                    kills = 1.0
+    wasted = False
+    if action < 2 * n:  # move toward / fire at enemy i
+        i = action if action < n else action - n
+        if params.dead_target == DEAD_NEAREST:
+            i = _nearest_living(params, out, i)
+        if action < n:
+            _move_toward(params, out, params.enemy_pos[i, 0], params.enemy_pos[i, 1])
+        else:
+            hp_index = 3 + 3 * i + 2
+            dx = params.enemy_pos[i, 0] - out[0]
+            dy = params.enemy_pos[i, 1] - out[1]
+            if out[hp_index] > 0.0 and np.sqrt(dx * dx + dy * dy) <= params.agent_range:
+                if rng.random() < params.hit_prob:
+                    out[hp_index] -= 1.0
+                    dealt = 1.0
+                    if out[hp_index] <= 0.0:
+                        kills = 1.0
+            elif out[hp_index] > 0.0 and params.fire_out_of_range == FIRE_APPROACH:
+                _move_toward(params, out, params.enemy_pos[i, 0], params.enemy_pos[i, 1])
+            else:
+                wasted = True
     else:  # retreat
         _move_toward(params, out, params.home[0], params.home[1])
     taken = 0.0
@@ -176,6 +222,8 @@ def _combat_step(params, state, action, rng, noise, out):
     else:
         ra = rng.normal(0.0, params.noise_sigma) if draw else 0.0
         reward = params.damage_reward * (dealt - n * taken + n * (ra + params.step_reward))
+    if wasted:
+        reward += params.wasted_fire_reward
     return reward, done
 
 

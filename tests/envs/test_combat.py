@@ -8,7 +8,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from conftest import world
-from datlan.envs import Combat, CombatConfig
+from datlan.envs import Combat, CombatConfig, env_step
 from datlan.rng import make_rng
 
 
@@ -66,13 +66,96 @@ def test_move_and_retreat_are_unit_steps():
     assert s[:2].tolist() == [3.0, 3.0]
 
 
-def test_fire_out_of_range_or_at_a_dead_enemy_does_nothing_and_draws_nothing():
-    env = game()
+def test_old_rules_fire_out_of_range_or_at_a_dead_enemy_does_nothing_and_draws_nothing():
+    env = game(fire_out_of_range="stay", dead_target="keep", enemies=((3.0, 10.0), (5.0, 3.0)))
     rng = make_rng(2)
     before = rng.bit_generator.state
-    s, r, done = env.step(at(env, 3.0, 3.0), 1, rng, noise=False)  # 7 away
-    assert np.array_equal(s, at(env, 3.0, 3.0)) and r == -1.0 and not done
+    start = at(env, 3.0, 3.0, enemy_hp=[3.0, 0.0])
+    s, r, done = env.step(start, 2, rng, noise=False)  # fire_0: enemy 0 is 7 away
+    assert np.array_equal(s, start) and r == -1.0 and not done
+    s, r, done = env.step(start, 3, rng, noise=False)  # fire_1: enemy 1 is 2 away but dead
+    assert np.array_equal(s, start) and r == -1.0 and not done
     assert rng.bit_generator.state == before
+    s, _, _ = env.step(start, 1, rng, noise=False)  # move_1 walks toward the dead enemy
+    assert s[:2].tolist() == [4.0, 3.0]
+
+
+def test_fire_out_of_range_approaches_like_a_move_and_draws_nothing():
+    env = game()  # default fire_out_of_range: approach
+    rng = make_rng(2)
+    before = rng.bit_generator.state
+    start = at(env, 3.0, 3.0)  # the enemy at (3, 10) is 7 away, beyond the range 4
+    s, r, done = env.step(start, 1, rng, noise=False)
+    assert s.tolist() == env.step(start, 0, rng, noise=False)[0].tolist()  # the same as move_0
+    assert s[:2].tolist() == [3.0, 4.0] and s[5] == 3.0 and r == -1.0 and not done
+    assert rng.bit_generator.state == before
+    s, _, _ = env.step(at(env, 3.0, 6.0), 1, make_rng(2), noise=False)  # exactly 4 away: it fires
+    assert s[:2].tolist() == [3.0, 6.0]
+
+
+def test_move_and_fire_at_a_dead_enemy_act_on_the_nearest_living_one():
+    # default dead_target: nearest; certain hits, and enemies that never fire back
+    env = game(hit_prob=1.0, enemy_range=0.0, enemies=((3.0, 10.0), (6.0, 3.0), (3.0, 6.0)))
+    state = at(env, 3.0, 3.0, enemy_hp=[0.0, 3.0, 3.0])  # enemy 0 dead; 1 and 2 both 3 away
+    s, r, _ = env.step(state, 0, make_rng(3), noise=False)  # move_0: toward enemy 1 (tie: lower index)
+    assert s[:2].tolist() == [4.0, 3.0] and r == -1.0
+    s, r, _ = env.step(state, 3, make_rng(3), noise=False)  # fire_0: shoots enemy 1
+    assert s[[5, 8, 11]].tolist() == [0.0, 2.0, 3.0] and s[:2].tolist() == [3.0, 3.0]
+    state[8] = 0.0  # enemy 1 dead too: enemy 2 at (3, 6) is the nearest living one
+    s, _, _ = env.step(state, 4, make_rng(3), noise=False)  # fire_1
+    assert s[[5, 8, 11]].tolist() == [0.0, 0.0, 2.0]
+    s, _, _ = env.step(state, 1, make_rng(3), noise=False)  # move_1
+    assert s[:2].tolist() == [3.0, 4.0]
+    far = at(env, 13.0, 13.0, enemy_hp=[0.0, 0.0, 3.0])  # nearest living is out of range
+    s, _, _ = game(enemies=env.config.enemies, fire_out_of_range="stay").step(far, 3, make_rng(3), noise=False)
+    assert s.tolist() == far.tolist()
+    s, _, _ = env.step(far, 3, make_rng(3), noise=False)  # approach: a step toward enemy 2 at (3, 6)
+    assert np.allclose(s[:2], [13.0, 13.0] + np.array([-10.0, -7.0]) / np.hypot(10.0, 7.0))
+
+
+def test_wasted_fire_reward_is_added_only_when_a_fire_does_nothing():
+    env = game(fire_out_of_range="stay", wasted_fire_reward=-9.0, hit_prob=1.0)
+    assert env.step(at(env, 3.0, 3.0), 1, make_rng(4), noise=False)[1] == -1.0 - 9.0  # out of range
+    assert env.step(at(env, 3.0, 3.0), 0, make_rng(4), noise=False)[1] == -1.0  # a move
+    assert env.step(at(env, 3.0, 6.5), 1, make_rng(4), noise=False)[1] == 10.0 - 1.0  # a hit
+    approach = game(wasted_fire_reward=-9.0)  # approaching is not a wasted fire
+    assert approach.step(at(approach, 3.0, 3.0), 1, make_rng(4), noise=False)[1] == -1.0
+
+
+@pytest.mark.parametrize("fire_out_of_range", ["stay", "approach"])
+@pytest.mark.parametrize("dead_target", ["keep", "nearest"])
+def test_every_rule_agrees_with_the_numba_side_draw_for_draw(fire_out_of_range, dead_target):
+    env = world("game6", f"fire_out_of_range={fire_out_of_range}", f"dead_target={dead_target}",
+                "wasted_fire_reward=-2.5")
+    rng = make_rng(5, "states")
+    states = env.state_low + (env.state_high - env.state_low) * rng.random((80, env.state_dim))
+    hp = [2, 5, 8, 11]
+    states[:, hp] = rng.integers(0, 4, size=(80, 4))  # whole hit points, many dead enemies
+    states[:, 2] += 1.0  # the agent lives
+    fast_rng, plain_rng = make_rng(6), make_rng(6)
+    out = np.empty(env.state_dim)
+    for state in states:
+        for action in range(env.n_actions):
+            for noise in (True, False):
+                reward, done = env_step(env.params, state, action, fast_rng, noise, out)
+                plain_next, plain_reward, plain_done = env.step(state, action, plain_rng, noise)
+                assert np.array_equal(out, plain_next) and reward == plain_reward and done == plain_done
+    assert fast_rng.bit_generator.state == plain_rng.bit_generator.state
+
+
+@settings(max_examples=200, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1))
+def test_with_the_default_rules_a_certain_fire_always_changes_the_state(seed):
+    """No fire is a no-op: it hits a living enemy in range or steps toward one (hit_prob 1)."""
+    env = Combat(CombatConfig(**{**vars(world("game6").config), "hit_prob": 1.0}))
+    rng = np.random.default_rng(seed)
+    state = env.state_low + (env.state_high - env.state_low) * rng.random(env.state_dim)
+    state[[2, 5, 8, 11]] = [10.0] + rng.integers(0, 4, size=3).tolist()
+    if (state[[5, 8, 11]] == 0).all():
+        state[5] = 1.0
+    for action in range(env.n_enemies, 2 * env.n_enemies):
+        next_state, _, _ = env.step(state, action, rng, noise=False)
+        assert not np.array_equal(next_state[[0, 1, 5, 8, 11]], state[[0, 1, 5, 8, 11]])
 
 
 def test_table2_reward_identity_without_damage_taken():
@@ -89,6 +172,21 @@ def test_table2_reward_identity_without_damage_taken():
                 state, r, done = env.step(state, n + i, rng, noise=False)
                 total, steps = total + r, steps + 1
         assert done
+        assert total == 80 + 130 * n - steps
+
+
+def test_table2_identity_holds_when_fire_0_alone_wins_the_game():
+    """With the default rules fire_0 approaches, shoots, then turns to the nearest living enemy:
+    repeated alone it wins every paper game, and an episode of T steps returns 80 + 130 n - T."""
+    for k, n in ((1, 1), (2, 1), (3, 2), (4, 2), (5, 3), (6, 3)):
+        env = Combat(CombatConfig(**{**vars(world(f"game{k}").config), "hit_prob": 1.0, "enemy_range": 0.0}))
+        state, total, steps, done = env.start_states[0], 0.0, 0, False
+        rng = make_rng(3)
+        while not done:
+            state, r, done = env.step(state, n, rng, noise=False)  # fire_0
+            total, steps = total + r, steps + 1
+            assert steps < env.max_steps
+        assert (state[[3 + 3 * i + 2 for i in range(n)]] == 0).all()
         assert total == 80 + 130 * n - steps
 
 
@@ -140,7 +238,8 @@ def test_arena_clips_positions():
 @pytest.mark.parametrize(
     "fields, message",
     [({"reward": "paper"}, "reward"), ({"enemies": ()}, "at least one enemy"), ({"hit_prob": 1.5}, "hit_prob"),
-     ({"enemies": ((14.0, 1.0),)}, "outside the arena"), ({"max_steps": 0}, "max_steps")],
+     ({"enemies": ((14.0, 1.0),)}, "outside the arena"), ({"max_steps": 0}, "max_steps"),
+     ({"fire_out_of_range": "move"}, "fire_out_of_range"), ({"dead_target": "skip"}, "dead_target")],
 )
 def test_config_rejects_bad_values(fields, message):
     with pytest.raises(ValueError, match=message):
