@@ -15,7 +15,8 @@ compared across worlds (docs/worlds.md). A layout with two rooms in one quadrant
 four rooms, is refused.
 
 :func:`normalized_mutual_information` compares two labellings (the regions GSL finds against
-these rooms: the region criterion of docs/worlds.md).
+these rooms: the region criterion of docs/worlds.md). :class:`FourRoomPlan` draws the
+four-room layouts the worlds were chosen among.
 
 Shapes: ``H x W`` grid, ``N`` labelled items.
 """
@@ -23,13 +24,14 @@ Shapes: ``H x W`` grid, ``N`` labelled items.
 from __future__ import annotations
 
 from collections import deque
+from dataclasses import dataclass
 
 import numpy as np
 
 from datlan.envs.layout import Layout
 
 __all__ = ["DOORWAY", "WALL", "QUADRANTS", "room_labels", "n_rooms", "cell_rooms",
-           "normalized_mutual_information", "region_room_nmi"]
+           "normalized_mutual_information", "region_room_nmi", "FourRoomPlan"]
 
 DOORWAY = -1
 WALL = -2
@@ -197,3 +199,68 @@ def region_room_nmi(rooms: np.ndarray, states: np.ndarray, regions: np.ndarray) 
     if not keep.any():
         raise ValueError("no state lies in a room; check that states are (row, col[, heading]) of this layout")
     return normalized_mutual_information(cells[keep], np.asarray(regions)[keep])
+
+
+@dataclass(frozen=True)
+class FourRoomPlan:
+    """A four-room layout: a vertical wall, a horizontal wall on each side of it, four doorways.
+
+    Attributes
+    ----------
+    height, width : int
+        Grid size, the outer walls included.
+    wall_col : int
+        Column of the vertical wall.
+    west_row, east_row : int
+        Rows of the horizontal walls west and east of it (Sutton, Precup & Singh's are offset).
+    north_door, south_door : int
+        Rows of the doorways in the vertical wall (above and below the horizontal walls).
+    west_door, east_door : int
+        Columns of the doorways in the west and east horizontal walls.
+    goal : tuple[int, int]
+
+    ``classic`` is ``FourRoomPlan(13, 13, 6, 6, 7, 3, 10, 2, 9, (7, 9))``.
+    """
+
+    height: int
+    width: int
+    wall_col: int
+    west_row: int
+    east_row: int
+    north_door: int
+    south_door: int
+    west_door: int
+    east_door: int
+    goal: tuple[int, int]
+
+    def text(self, obstacles=()) -> str:
+        """The ASCII layout (see :mod:`datlan.envs.layout`), with extra wall cells ``obstacles``."""
+        grid = np.full((self.height, self.width), ".")
+        grid[[0, -1], :] = "#"
+        grid[:, [0, -1]] = "#"
+        grid[:, self.wall_col] = "#"
+        grid[self.west_row, 1:self.wall_col] = "#"
+        grid[self.east_row, self.wall_col + 1:-1] = "#"
+        for cell in ((self.north_door, self.wall_col), (self.south_door, self.wall_col),
+                     (self.west_row, self.west_door), (self.east_row, self.east_door)):
+            grid[cell] = "."
+        for cell in obstacles:
+            grid[tuple(cell)] = "#"
+        grid[self.goal] = "G"
+        return "\n".join("".join(row) for row in grid)
+
+    def rescaled(self, height: int, width: int) -> "FourRoomPlan":
+        """The same plan on another grid: every row and column at the same relative place.
+
+        A row ``r`` goes to ``round(r (height - 1) / (self.height - 1))`` (Python's rounding,
+        half to even), a column likewise.
+        """
+        def row(v: int) -> int:
+            return int(round(v * (height - 1) / (self.height - 1)))
+
+        def col(v: int) -> int:
+            return int(round(v * (width - 1) / (self.width - 1)))
+
+        return FourRoomPlan(height, width, col(self.wall_col), row(self.west_row), row(self.east_row),
+                            row(self.north_door), row(self.south_door), col(self.west_door),
+                            col(self.east_door), (row(self.goal[0]), col(self.goal[1])))

@@ -10,6 +10,7 @@ from datlan.envs.layout import parse_layout
 from datlan.envs.rooms import (
     DOORWAY,
     WALL,
+    FourRoomPlan,
     cell_rooms,
     n_rooms,
     normalized_mutual_information,
@@ -83,3 +84,14 @@ def test_region_room_nmi_leaves_doorways_out():
     assert region_room_nmi(labels, states, merged) < 0.8
     with pytest.raises(ValueError, match="no state lies in a room"):
         region_room_nmi(labels, np.array([[3.0, 6.0]]), np.array([0]))
+
+
+def test_plan_draws_classic_and_rescales():
+    classic = FourRoomPlan(13, 13, 6, 6, 7, 3, 10, 2, 9, (7, 9))
+    layout = parse_layout(classic.text())
+    assert np.array_equal(layout.walls, world("classic").layout.walls) and layout.goal == (7, 9)
+    assert classic.rescaled(13, 13) == classic
+    # rows and columns keep their relative place: 6 of 12 -> 5 of 10; 7 of 12 -> 5.83 -> 6; 3 -> 2.5 -> 2 (half to even)
+    assert classic.rescaled(11, 11) == FourRoomPlan(11, 11, 5, 5, 6, 2, 8, 2, 8, (6, 8))
+    with_obstacle = parse_layout(classic.text([(2, 2), (2, 3)]))
+    assert with_obstacle.walls.sum() == layout.walls.sum() + 2

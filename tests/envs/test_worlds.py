@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 
 from conftest import world
+from datlan.envs.layout import parse_layout
 from datlan.envs.planning import fit_reach
-from datlan.envs.rooms import DOORWAY, n_rooms, room_labels
+from datlan.envs.rooms import DOORWAY, FourRoomPlan, n_rooms, room_labels
 from stages import worlds
 
 CRITERIA = worlds.criteria()
@@ -99,3 +100,29 @@ def test_worlds_command_prints_the_table(capsys):
     row = [x.strip() for x in out[2].strip("|").split("|")]
     assert row[:7] == ["`classic`", "13x13", "104", "103", "4", "7.59", "14"]
     assert row[7] == "100.0%"
+
+
+def test_configs_are_the_plans_docs_describe():
+    """env1 is classic's plan with the goal at (8, 11); env4 and env5 rescale it; env2 moves its
+    doorways; env3 adds obstacles (docs/worlds.md, "Choosing the layouts")."""
+    env1 = FourRoomPlan(*CRITERIA["search"]["classic"], goal=world("env1").layout.goal)
+    assert env1.goal == (8, 11)
+
+    def same(name, text):
+        layout = parse_layout(text)
+        return np.array_equal(layout.walls, world(name).layout.walls) and layout.goal == world(name).layout.goal
+
+    assert same("env1", env1.text())
+    h4, w4 = world("env4").layout.shape
+    h5, w5 = world("env5").layout.shape
+    assert same("env4", env1.rescaled(h4, w4).text()) and same("env5", env1.rescaled(h5, w5).text())
+    assert world("env4").layout.shape[0] in CRITERIA["search"]["square_sizes"]
+
+
+def test_env4_search_ranks_the_shipped_layout_first():
+    """The cheap searches rerun here (env4: 4 grids; no region check); the others are
+    `python -m stages.worlds --search TARGET` (env3's 12,240 candidates take minutes)."""
+    ranked = sorted(worlds.candidates("env4", CRITERIA), key=lambda row: row[0], reverse=True)
+    assert [label for _, label, _ in ranked][0] == "11x11"
+    assert "9x9" not in [label for _, label, _ in ranked]  # three rooms: not a candidate
+    assert parse_layout(ranked[0][2]).walls.tolist() == world("env4").layout.walls.tolist()
