@@ -11,6 +11,7 @@ import textwrap
 import types
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from datlan.config import ConfigError, PathsConfig, validate
@@ -393,3 +394,82 @@ def test_provenance_is_checked_for_models_and_logs(tmp_path):
         maker.read(reader, tmp_path / name, "train_dann@S1")
         with pytest.raises(StaleArtifactError, match="seeds"):
             user.read(reader, tmp_path / name, "train_dann@S1")
+
+
+# -- fault injection: SIGKILL at seeded points of a stage's writes, then a rerun ------------------
+
+_KILLER = textwrap.dedent("""
+    import os, shutil, signal, sys
+
+    kill_at = int(sys.argv[1])  # 0: count the file-system steps of a clean run and print the count
+    count = [0]
+
+    def wrap(fn):
+        def step(*args, **kwargs):
+            count[0] += 1
+            if count[0] == kill_at:
+                os.kill(os.getpid(), signal.SIGKILL)
+            return fn(*args, **kwargs)
+        return step
+
+    # Every step of the writes: the atomic files' fsync and rename, the swap's renames and removal.
+    os.replace, os.rename, os.fsync, shutil.rmtree = map(wrap, (os.replace, os.rename, os.fsync, shutil.rmtree))
+    from stages.explore import main
+
+    sys.argv = ["explore", *sys.argv[2:]]
+    try:
+        main()
+    finally:
+        if kill_at == 0:
+            print("steps", count[0])
+""")
+
+
+def _explore_args(tmp_path: Path) -> list[str]:
+    return ["env=game1", "profile=smoke", "profile.n_seeds=2", "agents.gsl.n_random_episodes=3",
+            f"paths.explore={tmp_path / 'explore'}", f"paths.tmp={tmp_path / 'tmp'}", "paths.allow_outside_repo=true",
+            f"hydra.run.dir={tmp_path / 'run'}"]
+
+
+def _run_killer(kill_at: int, args: list[str]) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-c", _KILLER, str(kill_at), *args], cwd=ROOT, capture_output=True,
+                          text=True, timeout=300)
+
+
+def _explain(clean: Path, faulty: Path) -> str:
+    """What differs between two explore outputs (for a failure message)."""
+    from datlan.io.parquet import read_metadata
+
+    name = "game1/transitions.parquet"
+    return f"{read_metadata(clean / 'explore' / name)} vs {read_metadata(faulty / 'explore' / name)}"
+
+
+def _fault_injection(tmp_path: Path, n_points: int, seed: int) -> None:
+    clean, faulty = tmp_path / "clean", tmp_path / "faulty"
+    clean.mkdir(), faulty.mkdir()
+    counted = _run_killer(0, _explore_args(clean))
+    assert counted.returncode == 0, counted.stderr
+    n_steps = int(counted.stdout.split()[-1])
+    expected = _tree(clean / "explore")
+    assert set(expected) == {"game1/transitions.parquet", "game1/trajectories.mcap"}
+    points = sorted(np.random.default_rng(seed).choice(np.arange(1, n_steps + 1), size=min(n_points, n_steps),
+                                                       replace=False).tolist())
+    for point in points:
+        killed = _run_killer(point, _explore_args(faulty))
+        assert killed.returncode == -signal.SIGKILL, (point, killed.stderr[-2000:])
+        if (faulty / "explore" / "game1").exists():  # a killed run leaves the previous output whole, or none
+            assert _tree(faulty / "explore") == expected, point
+        rerun = _run_killer(-1, _explore_args(faulty))  # what the next `dvc repro explore@game1` runs
+        assert rerun.returncode == 0, (point, rerun.stderr[-2000:])
+        assert _tree(faulty / "explore") == expected, (point, _explain(clean, faulty))  # byte-identical to the clean run
+        assert os.listdir(faulty / "tmp") == [] and os.listdir(faulty / "explore") == ["game1"], point
+
+
+def test_a_stage_killed_at_seeded_points_of_its_writes_recovers_on_rerun(tmp_path):
+    _fault_injection(tmp_path, n_points=3, seed=13)
+
+
+@pytest.mark.slow
+@pytest.mark.skipif(not os.environ.get("DATLAN_LONG_FAULTS"), reason="long form: set DATLAN_LONG_FAULTS=1")
+def test_a_stage_killed_at_every_step_of_its_writes_recovers_on_rerun(tmp_path):
+    _fault_injection(tmp_path, n_points=10_000, seed=0)  # every step
