@@ -19,7 +19,9 @@ same bytes whatever the worker count (``tests/stages/test_parallel.py`` compares
   appear in seed order, as in a serial run.
 - **Failures.** An exception in a worker stops the stage with one :class:`SeedError` naming
   the stage and the item (seed) and carrying the worker's traceback; a worker that dies
-  (killed, out of memory) fails the same way instead of hanging.
+  (killed, out of memory) fails the same way instead of hanging. A missing or stale upstream
+  artifact (:class:`datlan.io.errors.ArtifactError`, which names the file and the stage that
+  makes it) is raised as it is, as in a serial run.
 
 ``work`` must be a module-level function (spawn pickles it by name) and its result picklable.
 """
@@ -29,12 +31,15 @@ from __future__ import annotations
 import logging
 import multiprocessing
 import os
+import pickle
 import sys
 import traceback
 from collections.abc import Callable, Sequence
 from concurrent.futures import Future, ProcessPoolExecutor
 from concurrent.futures.process import BrokenProcessPool
 from typing import Any, TypeVar
+
+from datlan.io.errors import ArtifactError
 
 __all__ = ["SeedError", "cores_available", "n_workers", "map_seeds"]
 
@@ -98,8 +103,12 @@ def _call(item: Any) -> tuple[bool, Any, list[logging.LogRecord]]:
     keep.records = []
     try:
         return True, _WORK["work"](_WORK["stage"], item, *_WORK["shared"]), keep.records
-    except BaseException:  # noqa: BLE001 - every failure goes back to the stage, named
-        return False, traceback.format_exc(), keep.records
+    except BaseException as err:  # noqa: BLE001 - every failure goes back to the stage, named
+        try:  # an artifact error (names the file and its stage) is re-raised as it is, if it travels
+            sent = pickle.loads(pickle.dumps(err)) if isinstance(err, ArtifactError) else None
+        except Exception:  # noqa: BLE001
+            sent = None
+        return False, (traceback.format_exc(), sent), keep.records
 
 
 def _label(item: Any) -> str:
@@ -157,7 +166,10 @@ def map_seeds(stage: Any, work: Callable[..., R], items: Sequence[T], *shared: A
             for record in records:
                 logging.getLogger(record.name).handle(record)
             if not ok:
-                raise SeedError(f"{stage.name}: {_label(item)} failed in a worker process:\n{value}")
+                text, error = value
+                if error is not None:  # stage_main prints it as one line, as in a serial run
+                    raise error
+                raise SeedError(f"{stage.name}: {_label(item)} failed in a worker process:\n{text}")
             results.append(value)
     finally:
         executor.shutdown(wait=True, cancel_futures=True)

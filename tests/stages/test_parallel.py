@@ -17,6 +17,7 @@ from pathlib import Path
 import pytest
 
 from datlan.config import WorkersConfig
+from datlan.io import MissingArtifactError
 from stages import (
     explore,
     export_samples,
@@ -105,6 +106,12 @@ def fail_on_three(stage, seed: int) -> int:
     return seed
 
 
+def missing_on_one(stage, seed: int) -> int:
+    if seed == 1:
+        raise MissingArtifactError(Path(f"data/x/seed_{seed}.safetensors"), "does not exist", "learn_source@env1")
+    return seed
+
+
 def die_on_two(stage, seed: int) -> int:
     if seed == 2:
         os._exit(3)  # a worker killed from outside looks the same to the pool
@@ -134,6 +141,11 @@ def test_two_workers_are_other_processes_and_one_is_this_one():
 def test_a_failing_seed_is_named():
     with pytest.raises(SeedError, match=r"toy: seed 3 failed in a worker process:(.|\n)*ValueError: bad seed three"):
         map_seeds(_toy(2), fail_on_three, [1, 2, 3, 4])
+
+
+def test_a_missing_artifact_in_a_worker_is_raised_as_it_is():
+    with pytest.raises(MissingArtifactError, match=r"seed_1.safetensors: does not exist.*'learn_source@env1'"):
+        map_seeds(_toy(2), missing_on_one, [0, 1, 2])
 
 
 def test_a_dying_worker_fails_naming_a_seed_instead_of_hanging():
