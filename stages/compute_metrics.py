@@ -5,7 +5,8 @@
 Reads
     ``curves.parquet`` and ``evaluation.parquet`` of ``<paths.target>/<scenario>/`` (DATL_AN)
     and of ``<paths.baselines>/<target env>/`` (SARSA, GSL, SCL: labelled with this scenario
-    here, since the baseline runs are shared), conf/metrics/, the scenario's target env (what
+    here, since the baseline runs are shared), ``outcomes.parquet`` of both (whether each learning
+    episode ended in success), conf/metrics/, the scenario's target env (what
     success is there: in Four Room the optimal mean path by breadth-first search over the
     learning starts and over the evaluation starts, docs/metrics.md "Learned runs").
 Writes ``<paths.metrics>/<scenario>/``
@@ -21,9 +22,9 @@ import pandas as pd
 from datlan.envs import World, make_env
 from datlan.io import read_frame, write_table
 from datlan.metrics import STEPS, VICTORY, SuccessTarget, metrics_long, per_seed_metrics
-from stages._common import CURVES, EVALUATION, METRICS, Stage, stage_main
+from stages._common import CURVES, EVALUATION, METRICS, OUTCOMES, Stage, stage_main
 
-__all__ = ["run", "main", "scenario_tables", "success_target"]
+__all__ = ["run", "main", "scenario_tables", "success_target", "with_success"]
 
 
 def success_target(world: World) -> SuccessTarget:
@@ -43,8 +44,8 @@ def success_target(world: World) -> SuccessTarget:
     )
 
 
-def scenario_tables(stage: Stage) -> tuple[pd.DataFrame, pd.DataFrame]:
-    """Learning curves and evaluation episodes of every agent of the scenario, in one table each.
+def scenario_tables(stage: Stage) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFrame]:
+    """Learning curves, evaluation episodes and episode outcomes of every agent of the scenario.
 
     Only the agents the scenario compares (``scenario.agents``) are kept.
     """
@@ -55,18 +56,30 @@ def scenario_tables(stage: Stage) -> tuple[pd.DataFrame, pd.DataFrame]:
         (f"{stage.cfg.paths.baselines}/{target}", f"learn_baselines@{target}"),
     ]
     tables = []
-    for name, schema in ((CURVES, "learning_curves"), (EVALUATION, "evaluation_episodes")):
+    for name, schema in ((CURVES, "learning_curves"), (EVALUATION, "evaluation_episodes"),
+                         (OUTCOMES, "episode_outcomes")):
         frames = [stage.read(read_frame, f"{folder}/{name}", producer, schema=schema) for folder, producer in sources]
         frame = pd.concat(frames, ignore_index=True)
         frame["scenario"] = scenario.name
         tables.append(frame[frame["agent"].isin(scenario.agents)].reset_index(drop=True))
-    return tables[0], tables[1]
+    return tables[0], tables[1], tables[2]
+
+
+def with_success(curves: pd.DataFrame, outcomes: pd.DataFrame) -> pd.DataFrame:
+    """The curves with the outcomes' ``success`` column; every episode must have an outcome."""
+    keys = ["scenario", "agent", "seed", "episode"]
+    merged = curves.merge(outcomes[[*keys, "success"]], on=keys, how="left", validate="one_to_one")
+    if merged["success"].isna().any():
+        missing = merged.loc[merged["success"].isna(), ["agent", "seed"]].drop_duplicates().to_records(index=False)
+        raise ValueError(f"episode outcomes are missing for (agent, seed) {missing.tolist()}; rerun the learning stages")
+    return merged.astype({"success": bool})
 
 
 def run(stage: Stage) -> None:
-    curves, evaluation = scenario_tables(stage)
+    curves, evaluation, outcomes = scenario_tables(stage)
     target = make_env(stage.scenario.target)
-    per_seed = per_seed_metrics(curves, evaluation, stage.cfg.metrics, {target.name: success_target(target)})
+    per_seed = per_seed_metrics(with_success(curves, outcomes), evaluation, stage.cfg.metrics,
+                                {target.name: success_target(target)})
     for row in per_seed.itertuples(index=False):
         stage.log_run(row.scenario, row.agent, row.seed, learned=float(row.learned),
                       interactions=float(row.interactions), total_interactions=float(row.total_interactions),

@@ -29,6 +29,13 @@ tables:
     scenarios: [S5, S6, S7]
     agents: [datlan_mf, gsl, scl, sarsa]
     measures: [return, steps, return_other, steps_other, victory_rate, learned, interactions, total_interactions]
+  # The large set (docs/worlds.md): S1-S4 on the 23x23-27x27 worlds that the order-5 learner cannot
+  # represent; the paper has no such table, so its columns stay empty and its claims are ours to check.
+  table1_large:
+    title: "Table 1, large set (L1-L4: S1-S4 on the worlds the order-5 learner cannot represent)"
+    scenarios: [L1, L2, L3, L4]
+    agents: [datlan_mf, gsl, sarsa]
+    measures: [return, steps, return_other, steps_other, learned, learned_greedy, interactions, total_interactions]
   table3:
     title: "Table 3: Taylor & Stone transfer metrics of DATL_AN-MF against GSL"
     scenarios: [S1, S2, S3, S4, S5, S6, S7]
@@ -47,6 +54,10 @@ claims:
   # Return and Steps DATL_AN, GSL, SARSA in every scenario.
   - {table: table1, measure: return, kind: chain, relation: ">=", agents: [datlan_mf, gsl, sarsa]}
   - {table: table1, measure: steps, kind: chain, relation: "<=", agents: [datlan_mf, gsl, sarsa]}
+  # The same three claims on the large set.
+  - {table: table1_large, measure: interactions, kind: chain, relation: "<", agents: [datlan_mf, gsl, sarsa]}
+  - {table: table1_large, measure: return, kind: chain, relation: ">=", agents: [datlan_mf, gsl, sarsa]}
+  - {table: table1_large, measure: steps, kind: chain, relation: "<=", agents: [datlan_mf, gsl, sarsa]}
   # Section 5 on Table 2: "TL helps the agent to learn the problem with less number of
   # interactions ... DATL_AN agent can outperform other agents".
   - {table: table2, measure: interactions, kind: best, relation: "<", agents: [datlan_mf, gsl, scl, sarsa]}

@@ -490,7 +490,8 @@ class DatlanAgent:
         steps = tr.episode_steps()
         interactions = np.cumsum(steps, dtype=np.int64)
         interactions[-1] += queries  # the sample queries follow the random episodes
-        return LearningCurve(np.asarray(tr.episode_returns(), dtype=np.float64), steps, interactions)
+        return LearningCurve(np.asarray(tr.episode_returns(), dtype=np.float64), steps, interactions,
+                             tr.episode_success(env.params))
 
     def _algorithm1(self, env: World, states, labels, mapping: InterTaskMapping, chosen) -> None:
         """Algorithm 1 (a): regress each option onto the mapped source option values."""
@@ -536,19 +537,21 @@ class DatlanAgent:
         end = self.config.n_random_episodes + self.config.gestation_episodes
         while remaining > 0:
             n = min(remaining, end - self.episodes_) if self.episodes_ < end else remaining
+            success = np.empty(n, dtype=np.bool_)  # (n,)
             returns, steps, option_steps = self.engine_.run(self.top_, self.options_, rng, first_episode=self.episodes_,
-                                                 n_episodes=n)
+                                                 n_episodes=n, out_success=success)
             self.episodes_ += n
             self.option_steps_ = np.concatenate([self.option_steps_, option_steps])
             remaining -= n
-            curve = LearningCurve.from_steps(returns, steps, offset=self.interactions_)
+            curve = LearningCurve.from_steps(returns, steps, offset=self.interactions_, success=success)
             self.interactions_ = int(curve.interactions[-1])
             parts.append(curve)
             self._maybe_end_gestation()
         if not parts:
-            return LearningCurve.from_steps(np.zeros(0), np.zeros(0, dtype=np.int64), offset=self.interactions_)
+            return LearningCurve.from_steps(np.zeros(0), np.zeros(0, dtype=np.int64), offset=self.interactions_,
+                                            success=np.zeros(0, dtype=np.bool_))
         return LearningCurve(np.concatenate([p.returns for p in parts]), np.concatenate([p.steps for p in parts]),
-                             np.concatenate([p.interactions for p in parts]))
+                             np.concatenate([p.interactions for p in parts]), np.concatenate([p.success for p in parts]))
 
     def rollout(self, env: World, start: np.ndarray, rng: np.random.Generator, noise: bool = False,
                 max_steps: int | None = None) -> Trajectory:

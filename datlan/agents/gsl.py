@@ -160,7 +160,8 @@ class GSL:
         self.top_ = TopLevel.zeros(env.n_actions, self.options_.n_options, self.top_basis_.n_features, cfg.engine.alpha)
         self.engine_.replay(self.options_, tr)
         self.episodes_ = cfg.n_random_episodes
-        return LearningCurve.from_steps(tr.episode_returns(), tr.episode_steps())
+        return LearningCurve.from_steps(tr.episode_returns(), tr.episode_steps(),
+                                        success=tr.episode_success(env.params))
 
     def learn(self, env: World, n_episodes: int, rng: np.random.Generator) -> LearningCurve:
         """Learn ``n_episodes`` episodes; the first call starts with the random episodes.
@@ -180,14 +181,16 @@ class GSL:
             parts.append(self._build(env, rng))
             remaining -= self.config.n_random_episodes
             self.interactions_ = 0
+        success = np.empty(remaining, dtype=np.bool_)  # (E,)
         returns, steps, _ = self.engine_.run(
-            self.top_, self.options_, rng, first_episode=self.episodes_, n_episodes=remaining
+            self.top_, self.options_, rng, first_episode=self.episodes_, n_episodes=remaining, out_success=success
         )
         self.episodes_ += remaining
-        parts.append(LearningCurve.from_steps(returns, steps))
+        parts.append(LearningCurve.from_steps(returns, steps, success=success))
         all_returns = np.concatenate([p.returns for p in parts])
         all_steps = np.concatenate([p.steps for p in parts])
-        curve = LearningCurve.from_steps(all_returns, all_steps, offset=self.interactions_)
+        all_success = np.concatenate([p.success for p in parts])
+        curve = LearningCurve.from_steps(all_returns, all_steps, offset=self.interactions_, success=all_success)
         if n_episodes:
             self.interactions_ = int(curve.interactions[-1])
         return curve

@@ -74,7 +74,7 @@ from numba import njit
 
 from datlan.agents.runner import Trajectory, Transitions
 from datlan.agents.sarsa import feature_table, repeat_cycle
-from datlan.envs.core import FOURROOM, env_reset, env_scale, env_state_index, env_step
+from datlan.envs.core import FOURROOM, env_reset, env_scale, env_state_index, env_step, env_success
 from datlan.envs.world import World
 from datlan.features.fourier import FourierBasis, fourier_features
 from datlan.skills.connectivity import ConnectivityGraph
@@ -855,6 +855,7 @@ def activate_options(options, top_w, n_actions, episode):
 def run_episodes(
     params, lookup, options, top_w, top_alpha, top, opt, gamma, lam, epsilon, option_gamma, bonus,
     max_option_steps, interrupt, first_episode, n_episodes, rng, out_returns, out_steps, out_option_steps,
+    out_success,
 ):
     """Learn for ``n_episodes`` episodes numbered from ``first_episode`` (module docstring).
 
@@ -868,6 +869,8 @@ def run_episodes(
         The top level's (order 5, F features) and the options' (order 3, G features) bases.
     out_returns : (E,) float64; out_steps, out_option_steps : (E,) int64
         Undiscounted return, primitive steps, and steps taken inside options.
+    out_success : (E,) bool
+        The episode ended in success (``env_success``: the goal, a victory).
     """
     n_actions = params.n_actions
     n_options = options.source.shape[0]
@@ -985,6 +988,7 @@ def run_episodes(
         out_returns[i] = total
         out_steps[i] = t
         out_option_steps[i] = in_options
+        out_success[i] = done and env_success(params, state)  # the step's swap put s' in state
 
 
 @njit(cache=True)
@@ -1162,17 +1166,23 @@ class Engine:
         )
 
     def run(self, top: TopLevel, options: OptionSet, rng: np.random.Generator, *, first_episode: int,
-            n_episodes: int, epsilon: float | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+            n_episodes: int, epsilon: float | None = None, out_success: np.ndarray | None = None,
+            ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Learn ``n_episodes`` episodes (in place); returns ``returns (E,)``, ``steps (E,)`` and
-        the steps spent inside options ``(E,)``."""
+        the steps spent inside options ``(E,)``; ``out_success (E,)`` bool, when given, receives
+        whether each episode ended in success."""
         cfg = self.config
         returns = np.empty(n_episodes)  # (E,)
         steps = np.empty(n_episodes, dtype=np.int64)  # (E,)
         option_steps = np.empty(n_episodes, dtype=np.int64)  # (E,)
+        success = np.empty(n_episodes, dtype=np.bool_) if out_success is None else out_success  # (E,)
+        if success.shape != (n_episodes,) or success.dtype != np.bool_:
+            raise ValueError(f"out_success must be a ({n_episodes},) bool array, got {success.shape} {success.dtype}")
         run_episodes(
             self.world.params, self.lookup, options, top.weights, top.alpha, self.top_arrays_, self.option_arrays_,
             cfg.gamma, cfg.lam, cfg.epsilon if epsilon is None else float(epsilon), cfg.option_gamma, cfg.subgoal_bonus,
             cfg.max_option_steps, cfg.interrupt, int(first_episode), int(n_episodes), rng, returns, steps, option_steps,
+            success,
         )
         return returns, steps, option_steps
 

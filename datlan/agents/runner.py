@@ -28,7 +28,7 @@ import numpy as np
 import pandas as pd
 from numba import njit
 
-from datlan.envs.core import env_reset, env_step
+from datlan.envs.core import env_reset, env_step, env_success
 from datlan.envs.world import World
 from datlan.rng import make_rng
 
@@ -41,6 +41,7 @@ __all__ = [
     "Transitions",
     "run_seeds",
     "learning_table",
+    "outcome_table",
     "explore",
     "explore_plain",
     "random_action",
@@ -61,20 +62,26 @@ class LearningCurve:
     interactions : (E,) int64
         Cumulative primitive environment steps up to the end of each episode, including random
         exploration episodes and sample queries (``interactions[-1] >= steps.sum()``).
+    success : (E,) bool or None
+        The episode ended in success (``datlan.envs.core.env_success``: the goal, a victory);
+        None when the learner does not record it.
     """
 
     returns: np.ndarray
     steps: np.ndarray
     interactions: np.ndarray
+    success: np.ndarray | None = None
 
     @classmethod
-    def from_steps(cls, returns: np.ndarray, steps: np.ndarray, offset: int = 0) -> "LearningCurve":
+    def from_steps(cls, returns: np.ndarray, steps: np.ndarray, offset: int = 0,
+                   success: np.ndarray | None = None) -> "LearningCurve":
         """A curve whose interactions are ``offset`` plus the cumulative sum of ``steps``."""
         steps = np.asarray(steps, dtype=np.int64)
         return cls(
             returns=np.asarray(returns, dtype=np.float64),
             steps=steps,
             interactions=offset + np.cumsum(steps, dtype=np.int64),
+            success=None if success is None else np.asarray(success, dtype=np.bool_),
         )
 
 
@@ -207,6 +214,31 @@ def learning_table(records: Sequence[LearningRecord], scenario: str) -> pd.DataF
     return pd.concat(frames, ignore_index=True)
 
 
+def outcome_table(records: Sequence[LearningRecord], scenario: str) -> pd.DataFrame:
+    """Whether each learning episode ended in success, long format; ``episode`` counts from 1.
+
+    Columns ``scenario, env, agent, seed, episode, success``. Records whose curve carries no
+    ``success`` are left out. Beside ``learning_table`` rather than in it: the learning-curve
+    columns are a contract of every stage (docs/developing.md).
+    """
+    columns = ["scenario", "env", "agent", "seed", "episode", "success"]
+    frames = []
+    for rec in records:
+        if rec.curve.success is None:
+            continue
+        n = rec.returns.shape[0]
+        frames.append(pd.DataFrame({
+            "scenario": scenario,
+            "env": rec.env,
+            "agent": rec.agent,
+            "seed": np.full(n, rec.seed, dtype=np.int64),
+            "episode": np.arange(1, n + 1, dtype=np.int64),
+            "success": np.asarray(rec.curve.success, dtype=np.bool_),
+        }))
+    return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(
+        {c: pd.Series(dtype=t) for c, t in zip(columns, ["str", "str", "str", "int64", "int64", "bool"], strict=True)})
+
+
 # ----------------------------------------------------------------------------------------
 # Random exploration
 # ----------------------------------------------------------------------------------------
@@ -244,6 +276,12 @@ class Transitions:
     def episode_returns(self) -> np.ndarray:
         """Undiscounted return of each episode (E,)."""
         return np.bincount(self.episode, weights=self.reward)
+
+    def episode_success(self, params) -> np.ndarray:
+        """Whether each episode (E,) ended in success: terminated in a state ``env_success`` accepts."""
+        last = np.flatnonzero(np.r_[self.episode[1:] != self.episode[:-1], True]) if len(self) else np.zeros(0, int)
+        return np.array([bool(self.done[i]) and bool(env_success(params, self.next_state[i])) for i in last],
+                        dtype=np.bool_)
 
 
 @njit(cache=True)

@@ -30,7 +30,7 @@ import numpy as np
 from numba import njit
 
 from datlan.agents.runner import Evaluation, LearningCurve, Trajectory
-from datlan.envs.core import FOURROOM, env_reset, env_scale, env_state_index, env_step
+from datlan.envs.core import FOURROOM, env_reset, env_scale, env_state_index, env_step, env_success
 from datlan.envs.world import World
 from datlan.features.fourier import FourierBasis, FourierConfig, fourier_features, fourier_features_sparse
 
@@ -223,7 +223,7 @@ def sarsa_lambda_step(weights, traces, alpha_scale, alpha, gamma, lam, phi, acti
 
 
 @njit(cache=True)
-def sarsa_lambda_episodes(params, weights, alpha, alpha_scale, nonzero_dims, nonzero_mults, order, table, n_episodes, n_random, epsilon, gamma, lam, rng, out_returns, out_steps):
+def sarsa_lambda_episodes(params, weights, alpha, alpha_scale, nonzero_dims, nonzero_mults, order, table, n_episodes, n_random, epsilon, gamma, lam, rng, out_returns, out_steps, out_success):
     """Learn for ``n_episodes`` episodes; the first ``n_random`` use epsilon = 1.
 
     Parameters
@@ -235,7 +235,8 @@ def sarsa_lambda_episodes(params, weights, alpha, alpha_scale, nonzero_dims, non
         The basis in sparse form (``FourierBasis.nonzero_dims_``, ``nonzero_mults_``).
     order : int, the basis order.
     table : (n_states, F) float64, or (0, F) to compute features.
-    out_returns : (E,) float64; out_steps : (E,) int64.
+    out_returns : (E,) float64; out_steps : (E,) int64; out_success : (E,) bool, the episode ended in
+    success (``env_success``: the goal, a victory).
 
     Returns
     -------
@@ -260,6 +261,7 @@ def sarsa_lambda_episodes(params, weights, alpha, alpha_scale, nonzero_dims, non
         action = epsilon_greedy(weights, phi, eps, rng)
         total = 0.0
         t = 0
+        done = False
         while t < cap:
             reward, done = env_step(params, state, action, rng, True, next_state)
             total += reward
@@ -276,6 +278,7 @@ def sarsa_lambda_episodes(params, weights, alpha, alpha_scale, nonzero_dims, non
             action = next_action
         out_returns[ep] = total
         out_steps[ep] = t
+        out_success[ep] = done and env_success(params, next_state)  # at done the loop breaks before the swap
     return alpha
 
 
@@ -402,11 +405,12 @@ class SarsaLambda:
         cfg = self.config
         returns = np.empty(n_episodes)  # (E,)
         steps = np.empty(n_episodes, dtype=np.int64)  # (E,)
+        success = np.empty(n_episodes, dtype=np.bool_)  # (E,)
         self.alpha_ = sarsa_lambda_episodes(
             env.params, self.weights_, self.alpha_, self.basis_.alpha_scale_, self.basis_.nonzero_dims_,
-            self.basis_.nonzero_mults_, self.basis_.order, self.table_, n_episodes, cfg.n_random_episodes, cfg.epsilon, cfg.gamma, cfg.lam, rng, returns, steps,
+            self.basis_.nonzero_mults_, self.basis_.order, self.table_, n_episodes, cfg.n_random_episodes, cfg.epsilon, cfg.gamma, cfg.lam, rng, returns, steps, success,
         )
-        curve = LearningCurve.from_steps(returns, steps, offset=self.interactions_)
+        curve = LearningCurve.from_steps(returns, steps, offset=self.interactions_, success=success)
         self.interactions_ = int(curve.interactions[-1]) if n_episodes else self.interactions_
         return curve
 

@@ -61,7 +61,7 @@ from numba import njit
 from datlan.agents.initiation import InitiationConfig, fit_logistic, initiation_logit
 from datlan.agents.runner import Evaluation, LearningCurve, Trajectory
 from datlan.agents.sarsa import feature_table, repeat_cycle, state_features
-from datlan.envs.core import FOURROOM, env_reset, env_scale, env_state_index, env_step
+from datlan.envs.core import FOURROOM, env_reset, env_scale, env_state_index, env_step, env_success
 from datlan.envs.world import World
 from datlan.features.fourier import FourierBasis, FourierConfig, fourier_coefficients, fourier_features
 
@@ -530,7 +530,7 @@ def scl_episodes(
     coef_opt, scale_opt, table_opt, clf_coef,
     gamma, lam, epsilon, bonus, timeout, gestation_hits, window, negative_window, coverage_goal,
     intra_option, l2, max_iter, tol, n_episodes, rng,
-    out_returns, out_steps, out_option_steps, out_n_trained, out_coverage,
+    out_returns, out_steps, out_option_steps, out_n_trained, out_coverage, out_success,
 ):
     """Learn for ``n_episodes`` episodes (module docstring), updating arrays in place.
 
@@ -546,6 +546,8 @@ def scl_episodes(
     out_coverage : (E,) float64
         Return, primitive steps, steps inside options, trained options and coverage at the
         end of each episode.
+    out_success : (E,) bool
+        The episode ended in success (``env_success``: the goal, a victory).
     """
     n_actions = params.n_actions
     n_options = chain.status.shape[0]
@@ -687,6 +689,7 @@ def scl_episodes(
         out_returns[i] = total
         out_steps[i] = t
         out_option_steps[i] = in_options
+        out_success[i] = done and env_success(params, state)  # the step's swap put s' in state
         n_trained = 0
         for o in range(n_options):
             if chain.status[o] == TRAINED:
@@ -869,6 +872,7 @@ class SkillChaining:
         option_steps = np.empty(n_episodes, dtype=np.int64)  # (E,)
         n_trained = np.empty(n_episodes, dtype=np.int64)  # (E,)
         coverage = np.empty(n_episodes)  # (E,)
+        success = np.empty(n_episodes, dtype=np.bool_)  # (E,)
         scl_episodes(
             env.params, self.chain_, self.top_weights_, self.top_alpha_,
             self.top_basis_.coefficients_, self.top_basis_.alpha_scale_, self.top_table_,
@@ -876,12 +880,12 @@ class SkillChaining:
             self.clf_coefficients_, cfg.gamma, cfg.lam, cfg.epsilon, cfg.subgoal_bonus,
             cfg.option_timeout, cfg.gestation_hits, cfg.positive_window, cfg.negative_window,
             cfg.coverage, cfg.intra_option, init.l2, init.max_iter, init.tol, n_episodes, rng,
-            returns, steps, option_steps, n_trained, coverage,
+            returns, steps, option_steps, n_trained, coverage, success,
         )
         self.n_trained_ = np.concatenate([self.n_trained_, n_trained])
         self.coverage_ = np.concatenate([self.coverage_, coverage])
         self.option_steps_ = np.concatenate([self.option_steps_, option_steps])
-        curve = LearningCurve.from_steps(returns, steps, offset=self.interactions_)
+        curve = LearningCurve.from_steps(returns, steps, offset=self.interactions_, success=success)
         self.interactions_ = int(curve.interactions[-1]) if n_episodes else self.interactions_
         return curve
 

@@ -29,6 +29,7 @@ __all__ = [
     "DEAD_NEAREST",
     "EnvParams",
     "env_step",
+    "env_success",
     "env_reset",
     "env_scale",
     "env_state_index",
@@ -251,6 +252,18 @@ def env_step(params, state, action, rng, noise, out_next_state):
     if params.kind == FOURROOM:
         return _fourroom_step(params, state, action, out_next_state)
     return _combat_step(params, state, action, rng, noise, out_next_state)
+
+
+@njit(cache=True)
+def env_success(params, state):
+    """Whether ``state`` is a successful end of an episode: the goal cell (Four Room), every enemy
+    dead (Combat, a victory). Learning records it per episode (docs/metrics.md, "Learned runs")."""
+    if params.kind == FOURROOM:
+        return int(np.rint(state[0])) == params.goal[0] and int(np.rint(state[1])) == params.goal[1]
+    for j in range(params.enemy_pos.shape[0]):
+        if state[3 + 3 * j + 2] > 0.0:
+            return False
+    return True
 
 
 @njit(cache=True)

@@ -284,6 +284,12 @@ register_table(TableSchema("learning_curves", 1, "one learning episode of one ag
     Column("interactions", "int64", "cumulative primitive environment steps up to the end of the episode, sample queries included"),
 )))
 
+register_table(TableSchema("episode_outcomes", 1, "whether one learning episode ended in success", (
+    _SCENARIO, _ENV, _AGENT, _SEED,
+    Column("episode", "int64", "learning episode index, as in the learning_curves table"),
+    Column("success", "bool", "the episode ended at the goal (Four Room) or in a victory (Combat)"),
+)))
+
 register_table(TableSchema("evaluation_episodes", 1, "one greedy evaluation episode after learning", (
     _SCENARIO, _ENV, _AGENT, _SEED,
     Column("start", "int64", "index of the start state in the environment's fixed evaluation start set"),

@@ -49,7 +49,11 @@ def test_spec9_shares_agree_with_the_tables(report_config):
 
 
 def test_every_table_scenario_has_paper_values(report_config):
+    # the paper's tables (the large set is ours: the paper has no values for it)
     for key, spec in report_config.tables.items():
+        if key not in report_config.paper.tables:
+            assert all(s.startswith("L") for s in spec.scenarios), key
+            continue
         for scenario in spec.scenarios:
             for agent in spec.agents:
                 assert not math.isnan(report_config.paper.value(key, scenario, spec.measures[0], agent)[0])
