@@ -296,8 +296,19 @@ class Stage:
         expected = stage_output(self)
         if expected is not None and target != expected:
             raise OutputError(f"stage {self.name} writes {expected}, not {target}")
-        with OutputSwap(target, tmp_root(self.cfg.paths, self.repo), self.name) as new:
-            yield new
+        tmp = tmp_root(self.cfg.paths, self.repo)
+        try:
+            with OutputSwap(target, tmp, self.name) as new:
+                yield new
+        except OSError as err:
+            if err.errno not in (errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EACCES, errno.EPERM):
+                raise
+            shown = str(err.filename or "")
+            if "new." in shown:  # name the output file, not the hidden temporary
+                shown = str(target / Path(shown).name)
+            free = _size(shutil.disk_usage(tmp).free) if tmp.exists() else "unknown"
+            raise OutputError(f"writing {shown or target} failed: {err.strerror}; {free} free in {tmp}. "
+                              "Free some space or make the folder writable, then rerun") from None
 
 # --------------------------------------------------------------------------------------------
 # Output paths, temporaries, locks and the swap (docs/artifacts.md, "Paths, temporaries and locks")

@@ -473,3 +473,12 @@ def test_a_stage_killed_at_seeded_points_of_its_writes_recovers_on_rerun(tmp_pat
 @pytest.mark.skipif(not os.environ.get("DATLAN_LONG_FAULTS"), reason="long form: set DATLAN_LONG_FAULTS=1")
 def test_a_stage_killed_at_every_step_of_its_writes_recovers_on_rerun(tmp_path):
     _fault_injection(tmp_path, n_points=10_000, seed=0)  # every step
+
+
+def test_a_full_disk_during_the_write_names_the_output_file(tmp_path):
+    stage = _stage(tmp_path)
+    with pytest.raises(OutputError, match=r"writing .*data/metrics/S1/m.parquet failed: No space left on device; "
+                                          r".* free in .*data/.tmp"):
+        with stage.output("data/metrics/S1") as out:
+            raise OSError(28, "No space left on device", str(out / "m.parquet"))
+    assert not (tmp_path / "data" / "metrics" / "S1").exists() and os.listdir(tmp_path / "data" / ".tmp") == []
