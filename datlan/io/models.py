@@ -77,7 +77,7 @@ def _header(path: Path, producer: str | None) -> tuple[bytes, dict[str, Any]]:
     if not path.is_file():
         raise MissingArtifactError(path, "file not found", producer)
     raw = path.read_bytes()
-    if raw[:1] == _PICKLE:
+    if raw[:1] == _PICKLE and raw[8:9] != b"{":  # a header length of 128 + 256 k also starts with 0x80
         raise CorruptArtifactError(path, _REFUSE.format("pickle"), producer)
     if raw[:4] == _ZIP:
         raise CorruptArtifactError(path, _REFUSE.format("torch.save (zip of pickles)"), producer)

@@ -89,3 +89,18 @@ def test_corrupt_model_refused(tmp_path, damage, match):
 def test_missing_model(tmp_path):
     with pytest.raises(MissingArtifactError, match="dvc repro train_dann"):
         load_model(tmp_path / "m.safetensors", producer="train_dann")
+
+
+def test_header_length_whose_low_byte_is_the_pickle_opcode_loads(tmp_path):
+    # A safetensors file starts with its header length (8 bytes, little endian); when that
+    # length is 128 + 256 k its first byte is 0x80, pickle's PROTO opcode (1 in 32 of the
+    # 8-aligned lengths). Such a file is a safetensors file, not a pickle.
+    tensors = {"w": torch.ones(3)}
+    for n in range(300):
+        path = save_model(tmp_path / "m.safetensors", tensors, metadata={"pad": "x" * n})
+        if path.read_bytes()[:1] == b"\x80":
+            break
+    else:
+        pytest.fail("no metadata length gave a header length with low byte 0x80")
+    back, meta = load_model(path)
+    assert meta == {"pad": "x" * n} and torch.equal(back["w"], tensors["w"])
