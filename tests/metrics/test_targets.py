@@ -47,3 +47,18 @@ def test_oriented_paths_count_the_turns():
 def test_combat_target_is_victory():
     world = make_env(CombatConfig(name="game1", enemies=((3.0, 10.0),)))
     assert success_target(world).kind == VICTORY
+
+
+def test_outcomes_join_the_curves_and_a_missing_one_is_named():
+    import pandas as pd
+    import pytest
+
+    from stages.compute_metrics import with_success
+
+    keys = {"scenario": ["S1"] * 3, "agent": ["gsl"] * 3, "seed": [0] * 3, "episode": [1, 2, 3]}
+    curves = pd.DataFrame({**keys, "steps": [9, 8, 7]})
+    outcomes = pd.DataFrame({**keys, "env": ["env2"] * 3, "success": [False, True, True]})
+    joined = with_success(curves, outcomes)
+    assert list(joined["success"]) == [False, True, True] and list(joined["steps"]) == [9, 8, 7]
+    with pytest.raises(ValueError, match=r"episode outcomes are missing for \(agent, seed\) \[\('gsl', 0\)\]"):
+        with_success(curves, outcomes.iloc[:2])
