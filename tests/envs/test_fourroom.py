@@ -144,7 +144,7 @@ def test_hand_made_corridor():
 @given(name=st.sampled_from(["classic", "env3", "env5"]), index=st.integers(0, 10**6), action=st.integers(0, 3))
 def test_every_move_lands_on_a_free_cell_with_a_spec_reward(name, index, action):
     env = world(name)
-    states = env.all_states()
+    states = env.start_states  # every valid state but the goal, which is terminal
     state = states[index % len(states)]
     next_state, reward, done = env.step(state, action)
     assert not env.layout.walls[int(next_state[0]), int(next_state[1])]
