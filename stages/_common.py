@@ -773,8 +773,9 @@ def preflight(stage: Stage, memory: int | None = None) -> None:
         return
     tmp = tmp_root(stage.cfg.paths, stage.repo)
     for folder in (target.parent, tmp):
+        while not folder.exists() and folder != folder.parent:  # creates nothing: probes the first existing folder
+            folder = folder.parent
         try:
-            folder.mkdir(parents=True, exist_ok=True)
             fd, probe = tempfile.mkstemp(dir=folder, prefix=".write-probe.", suffix=".tmp")
             os.close(fd)
             os.unlink(probe)
@@ -782,7 +783,10 @@ def preflight(stage: Stage, memory: int | None = None) -> None:
             raise OutputError(f"cannot write the output folder {folder} ({err.strerror}); make it writable "
                               "or point paths.* elsewhere") from None
     need = max(stage.cfg.paths.min_free_mb * 2**20, 2 * _tree_size(target) if target.is_dir() else 0)
-    free = shutil.disk_usage(tmp).free
+    existing = tmp
+    while not existing.exists() and existing != existing.parent:
+        existing = existing.parent
+    free = shutil.disk_usage(existing).free
     if free < need:
         raise OutputError(f"not enough free space for {target}: about {_size(need)} needed, {_size(free)} free in "
                           f"{tmp}; free some space (paths.min_free_mb={stage.cfg.paths.min_free_mb} is the minimum)")

@@ -332,7 +332,9 @@ def test_preflight_refuses_arrays_larger_than_memory(tmp_path, override, key):
 
 def test_preflight_refuses_a_folder_it_cannot_write(tmp_path, monkeypatch):
     stage = _explore_stage(tmp_path)
-    preflight(stage)  # fine as it is
+    preflight(stage)  # fine as it is, and creates nothing
+    assert os.listdir(tmp_path) == []
+    (tmp_path / "data" / "explore").mkdir(parents=True)
     real = __import__("tempfile").mkstemp
 
     def read_only(*args, dir=None, **kwargs):
