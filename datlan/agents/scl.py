@@ -251,6 +251,15 @@ def task_success(params, next_state, done):
 
 
 @njit(cache=True)
+def _same(a, b):
+    """``a`` and ``b`` (d',) hold the same values."""
+    for j in range(a.shape[0]):
+        if a[j] != b[j]:
+            return False
+    return True
+
+
+@njit(cache=True)
 def _membership(chain, clf_coef, x, out):
     """``out[o]``: trained option ``o``'s classifier accepts the scaled state ``x``."""
     for o in range(out.shape[0]):
@@ -606,10 +615,18 @@ def scl_episodes(
                 if running >= 0:
                     in_options += 1
                 success = task_success(params, state2, done)
-                state_features(params, coef_top, table_top, state2, x2, phi2)
-                state_features(params, coef_opt, table_opt, state2, x2, psi2)
                 env_scale(params, state2, x2)
-                _membership(chain, clf_coef, x2, inside2)
+                if table_top.shape[0] == 0 and _same(x2, x):
+                    # s' scales to s (Combat: a missed shot on both sides): its computed
+                    # features and memberships are those of s, bit for bit
+                    phi2[:] = phi
+                    psi2[:] = psi
+                    inside2[:] = inside
+                else:
+                    state_features(params, coef_top, table_top, state2, x2, phi2)
+                    state_features(params, coef_opt, table_opt, state2, x2, psi2)
+                    env_scale(params, state2, x2)
+                    _membership(chain, clf_coef, x2, inside2)
                 if intra_option:
                     n_avail2 = _available(chain, inside2, n_actions, avail2)
                     _intra_option_values(
