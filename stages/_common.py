@@ -437,7 +437,11 @@ class OutputSwap:
         import fcntl
 
         while True:
-            fd = os.open(self.lock_path, os.O_RDWR | os.O_CREAT, 0o644)
+            self.tmp.mkdir(parents=True, exist_ok=True)
+            try:
+                fd = os.open(self.lock_path, os.O_RDWR | os.O_CREAT, 0o644)
+            except FileNotFoundError:  # another run removed the empty tmp folder just now
+                continue
             try:
                 fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
             except BlockingIOError:
@@ -459,6 +463,8 @@ class OutputSwap:
                 os.unlink(self.lock_path)
             os.close(self._fd)
             self._fd = None
+            with contextlib.suppress(OSError):  # only when empty: no other run's lock or temporary
+                os.rmdir(self.tmp)
 
     def recover(self) -> None:
         """Finish or undo what a killed run left (call under the lock)."""

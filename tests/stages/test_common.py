@@ -42,6 +42,11 @@ def _stage(repo: Path | None = None, name: str = "demo", **cfg) -> Stage:
     return Stage(name=name, cfg=config, log=logging.getLogger("stages.demo"), repo=repo or ROOT)
 
 
+def _clean(tmp: Path) -> bool:
+    """No temporary, lock or old copy is left: the tmp folder is gone (removed when empty) or empty."""
+    return not tmp.exists() or os.listdir(tmp) == []
+
+
 def _tree(folder: Path) -> dict[str, bytes]:
     return {str(p.relative_to(folder)): p.read_bytes() for p in sorted(folder.rglob("*")) if p.is_file()}
 
@@ -95,7 +100,7 @@ def test_output_replaces_folder_only_on_success(tmp_path):
     assert sorted(p.name for p in target.iterdir()) == ["a.txt"]  # no stale file survives
     assert (target / "a.txt").read_text() == "second"
     assert sorted(os.listdir(target.parent)) == ["S1"]  # no temporary folder left behind
-    assert os.listdir(tmp_path / "data" / ".tmp") == []  # nor a temporary, a lock or an old copy
+    assert _clean(tmp_path / "data" / ".tmp")  # nor a temporary, a lock or an old copy
 
 
 def test_output_of_a_failed_first_run_leaves_nothing(tmp_path):
@@ -103,7 +108,7 @@ def test_output_of_a_failed_first_run_leaves_nothing(tmp_path):
     with pytest.raises(KeyboardInterrupt):
         with _stage(tmp_path).output(target):
             raise KeyboardInterrupt
-    assert not target.exists() and os.listdir(target.parent) == [] and os.listdir(tmp_path / "data" / ".tmp") == []
+    assert not target.exists() and os.listdir(target.parent) == [] and _clean(tmp_path / "data" / ".tmp")
 
 
 def test_output_writes_into_the_ignored_tmp_folder(tmp_path):
@@ -222,7 +227,7 @@ def test_a_second_run_of_the_same_output_refuses(tmp_path):
     assert (tmp_path / "data" / "explore" / "env1" / "a").read_text() == "1"
     with _swap(tmp_path) as out:  # released
         (out / "a").write_text("3")
-    assert os.listdir(tmp_path / "data" / ".tmp") == []
+    assert _clean(tmp_path / "data" / ".tmp")
 
 
 @pytest.mark.parametrize("point", ["written", "aside", "swapped"])
@@ -246,7 +251,7 @@ def test_a_kill_at_any_point_of_the_swap_is_recovered_on_the_next_start(tmp_path
         assert (target / "a").read_text() == ("half" if point == "swapped" else "previous")
         (out / "a").write_text("next")
     assert _tree(target.parent) == {"env1/a": b"next"} and os.listdir(target.parent) == ["env1"]
-    assert os.listdir(swap.tmp) == []
+    assert _clean(swap.tmp)
 
 
 def test_a_failed_swap_keeps_the_previous_output(tmp_path, monkeypatch):
@@ -267,7 +272,7 @@ def test_a_failed_swap_keeps_the_previous_output(tmp_path, monkeypatch):
             (out / "a").write_text("new")
     monkeypatch.undo()
     assert _tree(tmp_path / "data" / "explore") == {"env1/a": b"previous"}
-    assert os.listdir(tmp_path / "data" / ".tmp") == []
+    assert _clean(tmp_path / "data" / ".tmp")
 
 
 _SLEEPER = textwrap.dedent("""
@@ -298,7 +303,7 @@ def test_sigint_and_sigterm_end_with_one_line_and_no_traceback(tmp_path, signum)
         proc.kill()
     assert proc.returncode == 130
     assert err.strip().splitlines()[-1] == INTERRUPTED and "Traceback" not in err
-    assert not (tmp_path / "out" / "env1").exists() and os.listdir(tmp_path / "tmp") == []
+    assert not (tmp_path / "out" / "env1").exists() and _clean(tmp_path / "tmp")
 
 
 def test_progress_is_silent_without_terminal(capsys):
@@ -464,7 +469,7 @@ def _fault_injection(tmp_path: Path, n_points: int, seed: int) -> None:
         rerun = _run_killer(-1, _explore_args(faulty))  # what the next `dvc repro explore@game1` runs
         assert rerun.returncode == 0, (point, rerun.stderr[-2000:])
         assert _tree(faulty / "explore") == expected, (point, _explain(clean, faulty))  # byte-identical to the clean run
-        assert os.listdir(faulty / "tmp") == [] and os.listdir(faulty / "explore") == ["game1"], point
+        assert _clean(faulty / "tmp") and os.listdir(faulty / "explore") == ["game1"], point
 
 
 def test_a_stage_killed_at_seeded_points_of_its_writes_recovers_on_rerun(tmp_path):
@@ -483,4 +488,4 @@ def test_a_full_disk_during_the_write_names_the_output_file(tmp_path):
                                           r".* free in .*data/.tmp"):
         with stage.output("data/metrics/S1") as out:
             raise OSError(28, "No space left on device", str(out / "m.parquet"))
-    assert not (tmp_path / "data" / "metrics" / "S1").exists() and os.listdir(tmp_path / "data" / ".tmp") == []
+    assert not (tmp_path / "data" / "metrics" / "S1").exists() and _clean(tmp_path / "data" / ".tmp")
