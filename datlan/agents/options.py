@@ -527,6 +527,29 @@ def _observe(params, lookup, state, x, top, opt, sourced, phi, psi, u, k_index, 
 
 
 @njit(cache=True)
+def _observe_next(params, lookup, state2, x2, top, opt, sourced, phi2, psi2, u, k_index, k_sq, votes, x, region, phi, psi):
+    """:func:`_observe` of ``s'``, given ``s`` observed into ``x``, ``region``, ``phi``, ``psi``.
+
+    Where features and regions are computed from the scaled state (no tables: Combat) and
+    ``s'`` scales to exactly ``s`` (a missed shot on both sides), they are copied from ``s``:
+    the same values, bit for bit, without the cosines and the nearest-node vote.
+    """
+    if top.table.shape[0] == 0 and lookup.table.shape[0] == 0 and opt.table.shape[0] == 0:
+        env_scale(params, state2, x2)
+        same = True
+        for j in range(x.shape[0]):
+            if x2[j] != x[j]:
+                same = False
+                break
+        if same:
+            phi2[:] = phi
+            if region >= 0 and sourced[region]:
+                psi2[:] = psi
+            return region
+    return _observe(params, lookup, state2, x2, top, opt, sourced, phi2, psi2, u, k_index, k_sq, votes)
+
+
+@njit(cache=True)
 def _dot(w, f):
     total = 0.0
     for i in range(f.shape[0]):
@@ -936,7 +959,8 @@ def run_episodes(
                 total += reward
                 if running >= 0:
                     in_options += 1
-                region2 = _observe(params, lookup, state2, x2, top, opt, sourced, phi2, psi2, u, k_index, k_sq, votes)
+                region2 = _observe_next(params, lookup, state2, x2, top, opt, sourced, phi2, psi2, u, k_index, k_sq, votes,
+                                        x, region, phi, psi)
                 n_avail2 = _available(options, region2, episode, n_actions, avail2)
                 _intra_option_values(
                     top_w, top_alpha, options, scale_top, gamma, episode, n_actions, running,
