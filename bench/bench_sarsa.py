@@ -4,6 +4,12 @@ The fast run is the numba kernel over every seed (one generator per seed, as the
 them); the plain run is :func:`datlan.agents.sarsa.sarsa_lambda_plain`, the per-step numpy
 reference of the same learner, on the first seed's first episodes (it is ~50x slower, so it
 gets a smaller share of the same workload; rates are steps per second of each).
+
+The evaluation line is the greedy evaluation of ``classic`` from every start after a short
+learning run (most greedy episodes then loop to the 10,000-step cap): the closed form
+(:func:`datlan.agents.sarsa.greedy_rollout` repeating a detected cycle) against the same
+episodes run out (``closed_form=False``); its rates count the evaluation steps either accounts
+for, and the two give identical trajectories.
 """
 
 from __future__ import annotations
@@ -17,6 +23,7 @@ from datlan.rng import make_rng
 
 N_SEEDS = 30  # SPEC 4: 30 independent seeds
 N_EPISODES = 1000  # SPEC 4: 1000 learning episodes
+EVAL_EPISODES = 20  # learning episodes before the evaluation line (ours: leaves most starts looping)
 
 
 def _fast(env, n_seeds: int, n_episodes: int) -> int:
@@ -50,4 +57,26 @@ def run(quick: bool = False) -> list[BenchResult]:
                 steps, seconds, ref_steps, ref_seconds,
             )
         )
+    results.append(_evaluation(world("classic"), 3 if quick else 10))
     return results
+
+
+def _evaluation(env, n_seeds: int) -> BenchResult:
+    agents = []
+    for seed in range(n_seeds):
+        agent = SarsaLambda(SarsaConfig())
+        agent.learn(env, EVAL_EPISODES, make_rng(seed, "sarsa", env.name))
+        agents.append(agent)
+
+    def evaluate(closed_form: bool) -> list:
+        rng = make_rng(0, "sarsa", env.name, "eval")
+        return [agent.rollout(env, s, rng, closed_form=closed_form) for agent in agents for s in env.eval_starts]
+
+    evaluate(True), evaluate(False)  # compile outside the timing
+    closed, seconds = timed(lambda: evaluate(True))
+    full, ref_seconds = timed(lambda: evaluate(False))
+    same = all(np.array_equal(a.states, b.states) and np.array_equal(a.rewards, b.rewards) for a, b in zip(closed, full))
+    steps = sum(t.steps for t in closed)
+    looped = sum(not t.done for t in closed)
+    return BenchResult(f"sarsa classic greedy evaluation ({n_seeds}x{len(env.eval_starts)} starts)", steps, seconds,
+                       steps, ref_seconds, note=f"{looped} of {len(closed)} loop to the cap; identical {same}")
