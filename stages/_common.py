@@ -408,6 +408,56 @@ def _fsync_dir(folder: Path) -> None:
         os.close(fd)
 
 
+def _take_lock(tmp: Path, lock_path: Path, target: Path) -> int:
+    """An exclusive ``flock`` on ``lock_path`` (created in ``tmp``), or :class:`OutputError` at once."""
+    import fcntl
+
+    while True:
+        tmp.mkdir(parents=True, exist_ok=True)
+        try:
+            fd = os.open(lock_path, os.O_RDWR | os.O_CREAT, 0o644)
+        except FileNotFoundError:  # another run removed the empty tmp folder just now
+            continue
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            os.close(fd)
+            raise OutputError(f"another run is writing {target} (lock {lock_path} is held); "
+                              f"wait for it to finish, or end it, then rerun") from None
+        try:
+            same = os.fstat(fd).st_ino == os.stat(lock_path).st_ino
+        except FileNotFoundError:  # the holder removed it as we opened it: take a fresh one
+            same = False
+        if same:
+            return fd
+        os.close(fd)
+
+
+def _drop_lock(tmp: Path, lock_path: Path, fd: int) -> None:
+    with contextlib.suppress(FileNotFoundError):
+        os.unlink(lock_path)
+    os.close(fd)
+    with contextlib.suppress(OSError):  # only when empty: no other run's lock or temporary
+        os.rmdir(tmp)
+
+
+@contextlib.contextmanager
+def run_lock(stage: Stage) -> Iterator[None]:
+    """Hold ``<key>.run.lock`` of the stage's output for the whole run, so that a second run of the
+    same stage and item refuses at its start, before computing anything."""
+    target = stage_output(stage)
+    if target is None:
+        yield
+        return
+    tmp = tmp_root(stage.cfg.paths, stage.repo)
+    lock_path = tmp / f"{_key(target)}.run.lock"
+    fd = _take_lock(tmp, lock_path, target)
+    try:
+        yield
+    finally:
+        _drop_lock(tmp, lock_path, fd)
+
+
 class OutputSwap:
     """Write a new version of the output folder ``target`` and swap it in (a context manager).
 
@@ -434,37 +484,12 @@ class OutputSwap:
         self.new: Path | None = None
 
     def _lock(self) -> None:
-        import fcntl
-
-        while True:
-            self.tmp.mkdir(parents=True, exist_ok=True)
-            try:
-                fd = os.open(self.lock_path, os.O_RDWR | os.O_CREAT, 0o644)
-            except FileNotFoundError:  # another run removed the empty tmp folder just now
-                continue
-            try:
-                fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
-            except BlockingIOError:
-                os.close(fd)
-                raise OutputError(f"another run is writing {self.target} (lock {self.lock_path} is held); "
-                                  f"wait for it to finish, or end it, then rerun") from None
-            try:
-                same = os.fstat(fd).st_ino == os.stat(self.lock_path).st_ino
-            except FileNotFoundError:  # the holder removed it as we opened it: take a fresh one
-                same = False
-            if same:
-                self._fd = fd
-                return
-            os.close(fd)
+        self._fd = _take_lock(self.tmp, self.lock_path, self.target)
 
     def _unlock(self) -> None:
         if self._fd is not None:
-            with contextlib.suppress(FileNotFoundError):
-                os.unlink(self.lock_path)
-            os.close(self._fd)
+            _drop_lock(self.tmp, self.lock_path, self._fd)
             self._fd = None
-            with contextlib.suppress(OSError):  # only when empty: no other run's lock or temporary
-                os.rmdir(self.tmp)
 
     def recover(self) -> None:
         """Finish or undo what a killed run left (call under the lock)."""
@@ -679,7 +704,8 @@ def stage_main(name: str, run: Callable[[Stage], None], needs: Needs, reads: Seq
         stage = Stage(name=name, cfg=experiment, log=logging.getLogger(f"stages.{name}"), overrides=overrides)
         try:
             preflight(stage)
-            run(stage)
+            with run_lock(stage):
+                run(stage)
         except (ArtifactError, ConfigError) as err:  # names the file or key; no traceback needed
             raise SystemExit(f"Error: {err}") from None
 

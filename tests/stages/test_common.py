@@ -489,3 +489,18 @@ def test_a_full_disk_during_the_write_names_the_output_file(tmp_path):
         with stage.output("data/metrics/S1") as out:
             raise OSError(28, "No space left on device", str(out / "m.parquet"))
     assert not (tmp_path / "data" / "metrics" / "S1").exists() and _clean(tmp_path / "data" / ".tmp")
+
+
+def test_a_second_run_of_a_stage_refuses_at_its_start(tmp_path):
+    from stages._common import run_lock
+
+    first, second = _explore_stage(tmp_path), _explore_stage(tmp_path)
+    with run_lock(first):
+        with pytest.raises(OutputError, match=r"another run is writing .*data/explore/env1 \(lock .*run.lock is held\)"):
+            with run_lock(second):
+                pass
+        with first.output("data/explore/env1") as out:  # the run itself still writes its output
+            (out / "a").write_text("1")
+    with run_lock(second):
+        pass
+    assert _clean(tmp_path / "data" / ".tmp")
