@@ -166,6 +166,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--profile", default="paper", help="the profile to time (default: %(default)s)")
     parser.add_argument("--slice", default=None, help="comma-separated scenarios: time their chains, project the grid")
     parser.add_argument("--only", default=None, help="comma-separated scenarios: time their chains, no projection")
+    parser.add_argument("--start", default=None, help="with --only: begin at this stage (its upstream is in --dir)")
     parser.add_argument("--reference", default="smoke", help="small profile of the projection (default: %(default)s)")
     parser.add_argument("--dir", type=Path, default=None, help="work here (a copy is made into it if it is empty)")
     parser.add_argument("overrides", nargs="*", help="Hydra overrides for every stage (profile.n_seeds=1)")
@@ -177,6 +178,11 @@ def main(argv: list[str] | None = None) -> None:
     print(f"# bench.grid in {root}; {os.cpu_count()} cores; load {os.getloadavg()[0]:.1f}", flush=True)
     if args.slice is None:
         todo = instances(root, args.only.split(",") if args.only else None)
+        if args.start:
+            order = [i.stage for i in todo]
+            if args.start not in order:
+                raise SystemExit(f"--start {args.start}: no such stage; choose from {', '.join(dict.fromkeys(order))}")
+            todo = todo[order.index(args.start):]
         _summary(_run_all(root, todo, args.profile, args.overrides, args.profile), args.profile)
         return
     chosen = args.slice.split(",")
