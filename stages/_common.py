@@ -322,6 +322,8 @@ SOURCE_FOLDERS = (".git", ".dvc", "conf", "datlan", "stages", "tests", "docs", "
 
 #: The line a stage (or ``stages.repro``) ends with on SIGINT or SIGTERM.
 INTERRUPTED = "interrupted; rerun dvc repro to resume"
+#: Set by ``stages.repro`` for the stages it runs: they end silently, and it prints the one line.
+QUIET_INTERRUPT = "DATLAN_QUIET_INTERRUPT"
 
 
 #: Roots that are one stage's output as a whole (the report); the others hold one folder per item.
@@ -722,7 +724,8 @@ def stage_main(name: str, run: Callable[[Stage], None], needs: Needs, reads: Seq
             with _without_mode_probe(args):
                 task()
         except KeyboardInterrupt:  # SIGINT or SIGTERM: the output folder is left as it was
-            print(INTERRUPTED, file=sys.stderr)
+            if not os.environ.get(QUIET_INTERRUPT):  # under stages.repro, which prints the line itself
+                print(INTERRUPTED, file=sys.stderr)
             sys.exit(130)
         finally:
             signal.signal(signal.SIGTERM, previous)

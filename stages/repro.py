@@ -30,7 +30,7 @@ from pathlib import Path
 
 from datlan.config import ConfigError
 from datlan.io import write_text
-from stages._common import INTERRUPTED, available, compose
+from stages._common import INTERRUPTED, QUIET_INTERRUPT, available, compose
 
 __all__ = ["PARAMS_FILE", "WORKERS_VARIABLE", "current_profile", "set_profile", "check_configs", "main"]
 
@@ -122,9 +122,17 @@ def main(argv: list[str] | None = None) -> int:
                  "reports/ will differ from the committed ones, which are profile %s's.", profile, named, named)
     # The stages run `python` from PATH: make it this interpreter's environment.
     env = dict(os.environ, PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}")
+    env[QUIET_INTERRUPT] = "1"  # on Ctrl-C the stage ends silently and this process prints the one line
     if args.workers is not None:
         env[WORKERS_VARIABLE] = str(args.workers)
-    code = subprocess.call([sys.executable, "-m", "dvc", "repro", *dvc_args], env=env)
+    child = subprocess.Popen([sys.executable, "-m", "dvc", "repro", *dvc_args], env=env)
+    try:
+        code = child.wait()
+    except KeyboardInterrupt:  # DVC and its stage got the SIGINT too: let them clean up, then one line
+        with contextlib.suppress(KeyboardInterrupt):
+            child.wait()
+        print(INTERRUPTED, file=sys.stderr)
+        return 130
     wall = time.perf_counter() - start
     log.info("make repro: profile %s, dvc repro exited with %d; wall time %.0f s (%s)", profile, code, wall,
              _minutes(wall))
