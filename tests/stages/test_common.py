@@ -504,3 +504,20 @@ def test_a_second_run_of_a_stage_refuses_at_its_start(tmp_path):
     with run_lock(second):
         pass
     assert _clean(tmp_path / "data" / ".tmp")
+
+
+def test_under_stages_repro_a_stage_ends_silently_and_repro_prints_the_line(tmp_path):
+    from stages._common import QUIET_INTERRUPT
+
+    args = [f"paths.tmp={tmp_path / 'tmp'}", f"paths.explore={tmp_path / 'out'}", "paths.allow_outside_repo=true",
+            f"hydra.run.dir={tmp_path / 'run'}"]
+    proc = subprocess.Popen([sys.executable, "-c", _SLEEPER, *args], cwd=ROOT, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, env=dict(os.environ, **{QUIET_INTERRUPT: "1"}))
+    try:
+        assert proc.stdout.readline().strip() == "ready"
+        proc.send_signal(signal.SIGINT)
+        _, err = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+    assert proc.returncode == 130 and INTERRUPTED not in err and "Traceback" not in err
+    assert not (tmp_path / "out" / "env1").exists() and _clean(tmp_path / "tmp")
