@@ -22,12 +22,15 @@ def fake_dvc(monkeypatch, tmp_path):
     """Run stages.repro in ``tmp_path`` with a stand-in for ``dvc repro``; returns its calls."""
     calls = []
 
-    def call(args, env):
-        calls.append((args, env))
-        return 0
+    class Dvc:  # what stages.repro uses of subprocess.Popen
+        def __init__(self, args, env):
+            calls.append((args, env))
+
+        def wait(self):
+            return 0
 
     monkeypatch.chdir(tmp_path)
-    monkeypatch.setattr(repro.subprocess, "call", call)
+    monkeypatch.setattr(repro.subprocess, "Popen", Dvc)
     monkeypatch.setattr(repro, "check_configs", lambda profile: None)
     (tmp_path / "params.yaml").write_text(COMMITTED)
     return calls
