@@ -141,20 +141,15 @@ def censor(values: np.ndarray, learned: np.ndarray) -> np.ndarray:
     Returns
     -------
     array (n,)
-        The runs whose learned status is known: their value where learned, +inf where not.
-
-    Raises
-    ------
-    ValueError
-        If a learned run has no value.
+        The runs whose learned status is known: their value where learned, +inf where not. A
+        learned run without a value (its moving average never settled within the tolerance of
+        its final level during the run) is censored as well: it had not converged by the end.
     """
     values = np.asarray(values, dtype=np.float64)
     learned = np.asarray(learned, dtype=np.float64)
     known = ~np.isnan(learned)
     values, learned = values[known], learned[known] == 1.0
-    if np.isnan(values[learned]).any():
-        raise ValueError("a learned run has no interactions to convergence; every learned run must have one")
-    return np.where(learned, values, np.inf)
+    return np.where(learned & ~np.isnan(values), values, np.inf)
 
 
 def censored_superiority(a: np.ndarray, b: np.ndarray) -> float:

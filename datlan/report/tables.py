@@ -189,10 +189,17 @@ def _format_ours(record: dict, agent: str) -> str:
         known = record[f"{agent}_n_known"]
         if known == 0:
             return f"unknown whether learned (0/{n_seeds} known)"
-        if n_valid == 0:
+        learned = record[f"{agent}_n_learned"]
+        if learned == 0:
             return f"not learned (0/{n_seeds})"
+        if n_valid == 0:
+            return f"not converged (0/{n_seeds}; learned {learned}/{n_seeds})"
         text = format_mean_std(record[f"{agent}_mean"], record[f"{agent}_std"])
-        return text if n_valid == n_seeds else f"{text} (learned {n_valid}/{n_seeds})"
+        if n_valid == n_seeds:
+            return text
+        if n_valid == learned:
+            return f"{text} (learned {n_valid}/{n_seeds})"
+        return f"{text} (converged {n_valid}/{n_seeds}; learned {learned}/{n_seeds})"
     if n_valid == 0:
         return _UNDEFINED.get(measure, _MISSING) + f" (0/{n_seeds})"
     text = format_mean_std(record[f"{agent}_mean"], record[f"{agent}_std"])

@@ -48,8 +48,8 @@ def test_censor_ranks_runs_that_did_not_learn_last():
     values = np.array([5.0, np.nan, 7.0, np.nan])
     learned = np.array([1.0, 0.0, 1.0, np.nan])  # the last run's status is unknown: left out
     np.testing.assert_array_equal(censor(values, learned), [5.0, np.inf, 7.0])
-    with pytest.raises(ValueError, match="learned run has no interactions"):
-        censor(np.array([np.nan]), np.array([1.0]))
+    # learned, but the moving average never settled within the run: censored too
+    np.testing.assert_array_equal(censor(np.array([np.nan, 3.0]), np.array([1.0, 1.0])), [np.inf, 3.0])
 
 
 def test_censored_runs_rank_above_learned_ones():
