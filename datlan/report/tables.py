@@ -186,10 +186,10 @@ def _format_ours(record: dict, agent: str) -> str:
         k = int(round(record[f"{agent}_mean"] * n_valid))
         return f"{k}/{n_seeds}" if n_valid == n_seeds else f"{k}/{n_valid} ({n_seeds - n_valid} unknown)"
     if measure in ("interactions", "convergence_episode") and f"{agent}_n_learned" in record:
-        known = record[f"{agent}_n_known"]
+        known = int(record[f"{agent}_n_known"])
         if known == 0:
             return f"unknown whether learned (0/{n_seeds} known)"
-        learned = record[f"{agent}_n_learned"]
+        learned = int(record[f"{agent}_n_learned"])  # a float once the frame holds NaN rows
         if learned == 0:
             return f"not learned (0/{n_seeds})"
         if n_valid == 0:

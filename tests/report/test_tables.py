@@ -102,6 +102,11 @@ def test_learned_counts_and_censored_interactions(tables):
     assert cells[("S7", "Victory rate (final window)")]["SARSA (ours)"] == "0.00 ± 0.00"
     # the claim still compares SARSA, ranked behind every run that learned
     assert cells[("S7", "Interactions")]["Ours"] == "yes"
+    # a run that learned but never settled: converged and learned counts apart, as integers
+    record = {"measure": "interactions", "gsl_n_valid": 1, "gsl_n_seeds": 2, "gsl_mean": 1763.0, "gsl_std": np.nan,
+              "gsl_n_known": 2.0, "gsl_n_learned": 2.0}
+    from datlan.report.tables import _format_ours
+    assert _format_ours(record, "gsl") == "1,763 (converged 1/2; learned 2/2)"
 
 
 def test_primary_return_and_steps_with_the_other_beside(run, metrics_config, report_config):
