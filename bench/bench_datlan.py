@@ -12,7 +12,7 @@ heavy one: 6 state dims, so each option has ``4^6 = 4,096`` features. The plain 
 engine, on copies of the first seed's transferred options and top level.
 
 Each line's note gives what the same runs learned, beside GSL and SARSA on the same target and
-seeds: mean interactions up to convergence (SPEC 8), as shares of SARSA's (the paper's SPEC 9
+seeds: mean interactions up to convergence (docs/method.md, Metrics), as shares of SARSA's (the paper's section 5
 figures). With ``--quick`` these are a smoke check, not results.
 """
 
@@ -29,9 +29,9 @@ from datlan.metrics.learning import interactions_to_convergence
 from datlan.rng import make_rng
 from datlan.transfer.dann import DANN, DannConfig
 
-N_SEEDS = 30  # SPEC 4: 30 independent seeds
-N_EPISODES = 1000  # SPEC 4: 1000 learning episodes
-# SPEC 8 convergence (conf/metrics/default.yaml)
+N_SEEDS = 30  # docs/method.md, Learners: 30 independent seeds
+N_EPISODES = 1000  # docs/method.md, Learners: 1000 learning episodes
+# the convergence of docs/method.md (Metrics) (conf/metrics/default.yaml)
 WINDOW, TOLERANCE, N_FINAL = 20, 0.05, 100
 # (scenario, source, target, episodes of the plain reference); plain episodes last
 SCENARIOS = (("S1", "env1", "env2", 5), ("S5", "game1", "game2", 50), ("S7", "game5", "game6", 20))

@@ -1,4 +1,4 @@
-"""GSL on env1, 30 seeds x 1000 episodes (SPEC 4): agent-steps/s of the option engine.
+"""GSL on env1, 30 seeds x 1000 episodes (docs/method.md, Learners): agent-steps/s of the option engine.
 
 The fast run is :class:`datlan.agents.gsl.GSL` as the pipeline runs it, one generator per seed
 (exploration, graph, regions, option replay and the compiled SMDP SARSA(lambda) kernel; the
@@ -6,7 +6,7 @@ steps counted are every primitive step, the 10 random episodes included). The pl
 :func:`datlan.agents.options.run_episodes_plain`, the per-step numpy reference of the same
 engine, continuing the first seed's agent for a few episodes (it is far slower, so it gets a
 smaller share of the same workload). The note gives the learning figures of the fast run:
-mean interactions to convergence (SPEC 8, conf/metrics/default.yaml) and the mean episode
+mean interactions to convergence (docs/method.md, Metrics, conf/metrics/default.yaml) and the mean episode
 length of the last 100 episodes, over the seeds.
 """
 
@@ -20,9 +20,9 @@ from datlan.agents.options import OptionSet, TopLevel, run_episodes_plain
 from datlan.metrics.learning import interactions_to_convergence
 from datlan.rng import make_rng
 
-N_SEEDS = 30  # SPEC 4: 30 independent seeds
-N_EPISODES = 1000  # SPEC 4: 1000 learning episodes
-CONVERGENCE = dict(window=20, tolerance=0.05, n_final=100)  # SPEC 8, conf/metrics/default.yaml
+N_SEEDS = 30  # docs/method.md, Learners: 30 independent seeds
+N_EPISODES = 1000  # docs/method.md, Learners: 1000 learning episodes
+CONVERGENCE = dict(window=20, tolerance=0.05, n_final=100)  # docs/method.md, Metrics, conf/metrics/default.yaml
 
 
 def _fast(env, n_seeds: int, n_episodes: int):

@@ -21,8 +21,8 @@ from datlan.agents import SarsaConfig, SarsaLambda, sarsa_lambda_plain
 from datlan.features import FourierBasis
 from datlan.rng import make_rng
 
-N_SEEDS = 30  # SPEC 4: 30 independent seeds
-N_EPISODES = 1000  # SPEC 4: 1000 learning episodes
+N_SEEDS = 30  # docs/method.md, Learners: 30 independent seeds
+N_EPISODES = 1000  # docs/method.md, Learners: 1000 learning episodes
 EVAL_EPISODES = 20  # learning episodes before the evaluation line (ours: leaves most starts looping)
 
 

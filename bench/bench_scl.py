@@ -5,7 +5,7 @@ them); the plain run is :func:`datlan.agents.scl.scl_plain`, the per-step numpy 
 same learner, on the first seed's first episodes (rates are steps per second of each).
 
 game1 runs the paper's 1000 episodes per seed, and its note gives what the run learned beside
-plain SARSA on the same seeds: the mean (over seeds) interactions up to convergence (SPEC 8,
+plain SARSA on the same seeds: the mean (over seeds) interactions up to convergence (docs/method.md, Metrics,
 :mod:`datlan.metrics.learning`), the greedy evaluation return and steps, and the chain's length
 and start-state coverage at the end. ``classic`` and game5 run fewer episodes per seed (SCL's
 early Four Room episodes reach the 10,000-step cap, and game5's order-3 option basis has 4,096
@@ -22,9 +22,9 @@ from datlan.agents.scl import TRAINED, SclConfig, SkillChaining, scl_plain
 from datlan.metrics.learning import interactions_to_convergence
 from datlan.rng import make_rng
 
-N_SEEDS = 30  # SPEC 4: 30 independent seeds
-N_EPISODES = 1000  # SPEC 4: 1000 learning episodes
-# SPEC 8 convergence: 20-episode moving average within 5% of the mean of the last 100 episodes
+N_SEEDS = 30  # docs/method.md, Learners: 30 independent seeds
+N_EPISODES = 1000  # docs/method.md, Learners: 1000 learning episodes
+# the convergence of docs/method.md (Metrics): 20-episode moving average within 5% of the mean of the last 100 episodes
 # (conf/metrics/default.yaml).
 WINDOW, TOLERANCE, N_FINAL = 20, 0.05, 100
 

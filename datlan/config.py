@@ -101,7 +101,7 @@ __all__ = [
 
 T = TypeVar("T")
 
-#: Every agent the project compares (SPEC 4), in the order tables list them.
+#: Every agent the project compares (docs/method.md, Learners), in the order tables list them.
 AGENT_NAMES: tuple[str, ...] = ("sarsa", "gsl", "scl", "datlan_mf", "datlan_tf")
 #: Agents that learn a target without transfer: they depend on the target environment only.
 BASELINE_AGENTS: tuple[str, ...] = ("sarsa", "gsl", "scl")
@@ -199,7 +199,7 @@ class ProfileConfig:
 
 @dataclasses.dataclass(frozen=True)
 class ScenarioConfig:
-    """One transfer scenario (``conf/scenario/S*.yaml``; SPEC 1).
+    """One transfer scenario (``conf/scenario/S*.yaml``; docs/method.md, Scenarios).
 
     Parameters
     ----------
@@ -330,7 +330,7 @@ def _agent(name: str, schema: type) -> Any:
 
 @dataclasses.dataclass(frozen=True)
 class AgentsConfig:
-    """The configs of the five agents (``conf/agent/``), one field per agent of SPEC 4.
+    """The configs of the five agents (``conf/agent/``), one field per agent of docs/method.md, Learners.
 
     An agent left out of a stage's ``reads`` (see :func:`validate_experiment`) is ``None``.
     """

@@ -10,7 +10,7 @@ Reads
     success is there: in Four Room the optimal mean path by breadth-first search over the
     learning starts and over the evaluation starts, docs/metrics.md "Learned runs").
 Writes ``<paths.metrics>/<scenario>/``
-    ``metrics.parquet`` (schema ``metrics``): one row per (agent, seed, metric), SPEC 8;
+    ``metrics.parquet`` (schema ``metrics``): one row per (agent, seed, metric), docs/method.md, Metrics;
     ``curves.parquet`` and ``evaluation.parquet``: the inputs, labelled with the scenario, so
     that the report reads one folder per scenario.
 """

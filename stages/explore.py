@@ -3,7 +3,7 @@
     python -m stages.explore env=env1
 
 Their transitions build the connectivity graph (extract_skills), are the first learning
-episodes of GSL and DATL_AN (SPEC 5), and give the target samples of DATL_AN (SPEC 7). They are
+episodes of GSL and DATL_AN (docs/method.md, GSL), and give the target samples of DATL_AN (docs/method.md, DATL_AN). They are
 drawn with the generator GSL and DATL_AN learn with (``stages._common.EXPLORER``), so they are
 exactly those agents' own first episodes; extract_skills and export_samples check this.
 

@@ -1,4 +1,4 @@
-"""Stage 4, export_samples: the source and target samples x of a scenario (paper eq. 3-4, SPEC 7).
+"""Stage 4, export_samples: the source and target samples x of a scenario (paper eq. 3-4, docs/method.md, DATL_AN).
 
     python -m stages.export_samples scenario=S3
 

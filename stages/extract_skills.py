@@ -2,7 +2,7 @@
 
     python -m stages.extract_skills env=env1
 
-GSL builds its skills from its first ``n_random_episodes`` random episodes (SPEC 5). This stage
+GSL builds its skills from its first ``n_random_episodes`` random episodes (docs/method.md, GSL). This stage
 runs exactly that part of the GSL agent, for every seed, with the generator GSL learns with,
 and saves what it built; learn_source and learn_baselines then learn with the same agent and
 check that it rebuilt these very skills. The random episodes are the explore stage's (same
@@ -35,7 +35,7 @@ __all__ = ["run", "main", "skills_seed", "build_skills", "node_states", "labelle
 
 
 def build_skills(stage: Stage, env, seed: int) -> GSL:
-    """A GSL agent after its random episodes: graph, regions and options built (SPEC 5)."""
+    """A GSL agent after its random episodes: graph, regions and options built (docs/method.md, GSL)."""
     agent = GSL(stage.cfg.agents.gsl)
     agent.learn(env, stage.cfg.agents.gsl.n_random_episodes, make_rng(seed, EXPLORER, env.name))
     return agent

@@ -1,4 +1,4 @@
-"""Stage 6, filter_knn: the KNN filter and the inter-task mapping M of a scenario (SPEC 7).
+"""Stage 6, filter_knn: the KNN filter and the inter-task mapping M of a scenario (docs/method.md, DATL_AN).
 
     python -m stages.filter_knn scenario=S3
 

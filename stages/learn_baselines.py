@@ -4,7 +4,7 @@ Only the baselines that the scenarios on this target compare run (``scenario.age
 
     python -m stages.learn_baselines env=env2
 
-The baselines depend only on the target environment (SPEC 1), so each target is learned once,
+The baselines depend only on the target environment (docs/method.md, Scenarios), so each target is learned once,
 whatever scenario compares against it. GSL learns as on a source environment: its random
 episodes are explore's and its skills extract_skills' (checked).
 
@@ -32,7 +32,7 @@ __all__ = ["run", "main", "baseline_agents", "learn_baseline"]
 def baseline_agents(stage: Stage, env_name: str) -> list[str]:
     """The baselines that the scenarios targeting ``env_name`` compare (``scenario.agents``).
 
-    SCL is compared in the combat tables only (SPEC 4; paper Table 2): on Four Room its
+    SCL is compared in the combat tables only (docs/method.md, Learners; paper Table 2): on Four Room its
     episodes can run to the 10,000-step cap, and nothing reports them.
     """
     wanted = set()

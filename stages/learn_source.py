@@ -3,7 +3,7 @@
     python -m stages.learn_source env=env1
 
 Source learning depends only on the source environment, so env1 is learned once for S1-S4
-(SPEC 1). GSL rebuilds its skills from its random episodes with the same generator as
+(docs/method.md, Scenarios). GSL rebuilds its skills from its random episodes with the same generator as
 extract_skills; the stage checks that it found the very regions extract_skills saved.
 
 Reads
@@ -11,7 +11,7 @@ Reads
 Writes ``<paths.source>/<env>/``
     ``gsl_seed_<seed>.safetensors`` (every learned array: top level, options, region lookup),
     ``knowledge_seed_<seed>.safetensors`` (what DATL_AN transfers: the source samples of eq. 3
-    with their skill ids, the options' values at them, the region graph; SPEC 7),
+    with their skill ids, the options' values at them, the region graph; docs/method.md, DATL_AN),
     ``curves.parquet``, ``evaluation.parquet``, ``evaluation.mcap``.
 """
 

@@ -1,4 +1,4 @@
-"""Stage 7b, learn_target: DATL_AN-MF and DATL_AN-TF learn a scenario's target (SPEC 7).
+"""Stage 7b, learn_target: DATL_AN-MF and DATL_AN-TF learn a scenario's target (docs/method.md, DATL_AN).
 
     python -m stages.learn_target scenario=S3
 

@@ -1,4 +1,4 @@
-"""Stage 5, train_dann: the domain-adversarial network of a scenario, one per seed (SPEC 7).
+"""Stage 5, train_dann: the domain-adversarial network of a scenario, one per seed (docs/method.md, DATL_AN).
 
     python -m stages.train_dann scenario=S3
 

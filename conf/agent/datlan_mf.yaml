@@ -1,12 +1,12 @@
 # DATL_AN-MF: matching-based fitness (paper section 4.3; the agent of Tables 1-2).
 # Keys are the fields of datlan.agents.datlan.DatlanConfig and its nested configs; docs/transfer.md.
 name: datlan_mf
-n_random_episodes: 10     # paper section 5 / SPEC 7: the first 10 episodes act at random; their states are the target samples
-gestation_episodes: 10    # paper section 4.3 / SPEC 7: transferred skills gestate 10 episodes
+n_random_episodes: 10     # paper section 5 / docs/method.md, DATL_AN: the first 10 episodes act at random; their states are the target samples
+gestation_episodes: 10    # paper section 4.3 / docs/method.md, DATL_AN: transferred skills gestate 10 episodes
 order: 5                  # paper section 5: learner Fourier order 5
 option_order: 3           # paper section 5: option Fourier order 3
-basis: auto               # SPEC 4: full basis up to max_full_features, else at most 2 coupled dims
-max_full_features: 5000   # SPEC 4
+basis: auto               # docs/method.md, Learners: full basis up to max_full_features, else at most 2 coupled dims
+max_full_features: 5000   # docs/method.md, Learners
 n_nearest: 5              # ours: unsampled target states take the majority skill id of their 5 nearest kept samples (as GSL's vote)
 ridge: 1.0e-3             # ours: ridge of Algorithm 1's offline regression (keeps it well posed in a small region)
 initial_value: top        # ours (docs/transfer.md): the border maximum of the top level's Q; `option` reads the option's own Q
@@ -15,11 +15,11 @@ regression: true          # paper Algorithm 1 (a): regress the options onto the 
 observed_pairs_only: true # ours, GSL's rule: only options i -> j whose crossing the target exploration saw
 fitness:
   kind: matching
-  theta: 0.5              # SPEC 7: admissible when fitness >= 0.5
+  theta: 0.5              # docs/method.md, DATL_AN: admissible when fitness >= 0.5
 samples:
-  include_q: false        # SPEC 7: target Q-values do not exist before target learning; true is the ablation
+  include_q: false        # docs/method.md, DATL_AN: target Q-values do not exist before target learning; true is the ablation
   noise: true             # queries see the learning-time reward noise (Combat; Four Room has none)
-  gamma: 0.99             # SPEC 4: discount of the Monte-Carlo target Q-values (include_q only)
+  gamma: 0.99             # docs/method.md, Learners: discount of the Monte-Carlo target Q-values (include_q only)
 engine:                   # the option engine, as conf/agent/gsl.yaml, so that DATL_AN and GSL differ only by the transfer
   gamma: 0.99
   lam: 0.9

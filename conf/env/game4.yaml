@@ -1,4 +1,4 @@
-# Combat game4 (S6 target): enemy positions from SPEC 1 / paper section 5.
+# Combat game4 (S6 target): enemy positions from docs/method.md, Scenarios / paper section 5.
 defaults:
   - combat_base
   - _self_

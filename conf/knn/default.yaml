@@ -1,6 +1,6 @@
-# The KNN filter of negative target samples (SPEC 7; paper section 4.3).
+# The KNN filter of negative target samples (docs/method.md, DATL_AN; paper section 4.3).
 # Keys are the fields of datlan.transfer.knn.KnnConfig.
-k: 5                # SPEC 7: the 5 nearest target neighbours in the DANN feature space
-rule: majority      # SPEC 7: more than half must share the sample's skill id; `unanimity` is the alternative
+k: 5                # docs/method.md, DATL_AN: the 5 nearest target neighbours in the DANN feature space
+rule: majority      # docs/method.md, DATL_AN: more than half must share the sample's skill id; `unanimity` is the alternative
 extra: 4            # ours: tree candidates beyond k per query (speed only; exact for any value; docs/transfer.md, "Speed")
 leafsize: 16        # ours: cKDTree's leaf size, scipy's default (speed only)

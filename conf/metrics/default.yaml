@@ -1,29 +1,29 @@
-# Taylor & Stone (2009) metrics as SPEC 8 defines them; read by datlan.metrics.MetricsConfig.
+# Taylor & Stone (2009) metrics as docs/method.md (Metrics) defines them; read by datlan.metrics.MetricsConfig.
 # Episode numbers are 1-based positions in a run; for GSL and DATL_AN episodes 1-10 are the
 # random exploration episodes (paper section 5).
 
-# SPEC 8: convergence = first episode at which the 20-episode moving average of episode length
+# docs/method.md, Metrics: convergence = first episode at which the 20-episode moving average of episode length
 # is within 5% of its final level. The moving average exists from episode 20 on (full windows).
 convergence_window: 20
 convergence_tolerance: 0.05
-# SPEC 8: the final level of episode length and the asymptotic performance are means over the
+# docs/method.md, Metrics: the final level of episode length and the asymptotic performance are means over the
 # last 100 learning episodes.
 final_window: 100
-# SPEC 8: jumpstart = mean return over episodes 11-20, the first ten after exploration.
+# docs/method.md, Metrics: jumpstart = mean return over episodes 11-20, the first ten after exploration.
 jumpstart_first: 11
 jumpstart_last: 20
-# SPEC 8: time to threshold uses the 10-episode moving average of return.
+# docs/method.md, Metrics: time to threshold uses the 10-episode moving average of return.
 threshold_window: 10
-# SPEC 8: learning curves with 95% intervals over seeds; tables use the same level.
+# docs/method.md, Metrics: learning curves with 95% intervals over seeds; tables use the same level.
 confidence: 0.95
 # "t": Student t interval of the seed mean; "bootstrap": percentile bootstrap (seeded).
 interval: t
 bootstrap_resamples: 10000
-# SPEC 4: DATL_AN-MF and -TF transfer; GSL is the same learner without transfer (paper Table 3
+# docs/method.md, Learners: DATL_AN-MF and -TF transfer; GSL is the same learner without transfer (paper Table 3
 # measures DATL_AN against GSL; "the asymptotic performance of GSL is defined as threshold").
 transfer_agents: [datlan_mf, datlan_tf]
 baseline_agent: gsl
-# SPEC 9: interactions are compared as shares of SARSA's.
+# Paper section 5: interactions are compared as shares of SARSA's.
 reference_agent: sarsa
 
 # Tables 1-2's Return and Steps: final_window = mean over the last final_window learning episodes

@@ -6,7 +6,7 @@ paths:
   explore: data/explore      # per environment: random episodes
   skills: data/skills        # per environment: connectivity graph, regions, options
   source: data/source        # per source environment: the learned GSL agent
-  samples: data/samples      # per scenario: source and target samples x (SPEC 7)
+  samples: data/samples      # per scenario: source and target samples x (docs/method.md, DATL_AN)
   dann: data/dann            # per scenario: network, predictions, embeddings
   knn: data/knn              # per scenario: kept target samples and the mapping
   target: data/target        # per scenario: DATL_AN learning on the target

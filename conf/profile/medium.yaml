@@ -5,7 +5,7 @@ profile:
   name: medium
   n_seeds: 5
   first_seed: 0
-  n_episodes: 300    # enough for the 100-episode final window and the 11-20 jumpstart of SPEC 8
+  n_episodes: 300    # enough for the 100-episode final window and the 11-20 jumpstart of docs/method.md, Metrics
   replay_seeds: 1
   env_overrides:
     fourroom:

@@ -18,5 +18,5 @@ dann:
   n_steps: 300       # a tenth of the paper profile's DANN training
   eval_every: 50
 metrics:
-  convergence_window: 5   # SPEC 8's 20- and 100-episode windows need more than 30 episodes
+  convergence_window: 5   # the docs/method.md (Metrics) 20- and 100-episode windows need more than 30 episodes
   final_window: 10

@@ -13,11 +13,11 @@ agents:
   datlan_mf: {label: DATL_AN-MF, color: "tab:blue"}
   datlan_tf: {label: DATL_AN-TF, color: "tab:red"}
 
-# Which scenarios, agents and measures each table shows (paper Tables 1-3; SPEC 4: the tables'
+# Which scenarios, agents and measures each table shows (paper Tables 1-3; docs/method.md, Learners: the tables'
 # DATL_AN is DATL_AN-MF). return/steps are the measure metrics.performance names; return_other and
 # steps_other the other one (final window or greedy), shown beside it. learned: "learned in k/n
 # seeds" (docs/metrics.md, "Learned runs"); interactions to convergence exist for learned runs only.
-# total_interactions is ours only (SPEC 8: "also report total steps").
+# total_interactions is ours only (docs/method.md, Metrics: "also report total steps").
 tables:
   table1:
     title: "Table 1: Four Room (S1-S4), Return and Steps, learned runs, interactions to convergence"

@@ -1,4 +1,4 @@
-"""DATL_AN target agents: DATL_AN-MF and DATL_AN-TF (paper section 4, SPEC 7).
+"""DATL_AN target agents: DATL_AN-MF and DATL_AN-TF (paper section 4, docs/method.md, DATL_AN).
 
 The agent learns a target task with the skills of a source agent, moved across by a DANN:
 
@@ -77,11 +77,11 @@ class DatlanConfig:
     Attributes
     ----------
     n_random_episodes : int
-        SPEC 5/7: the first 10 episodes act at random.
+        docs/method.md, GSL/7: the first 10 episodes act at random.
     gestation_episodes : int
-        SPEC 7: transferred skills gestate 10 episodes.
+        docs/method.md, DATL_AN: transferred skills gestate 10 episodes.
     order, option_order, basis, max_full_features
-        Fourier bases of the top level and the options (SPEC 4: 5 and 3).
+        Fourier bases of the top level and the options (docs/method.md, Learners: 5 and 3).
     n_nearest : int
         k of the nearest-kept-sample vote that gives unsampled target states their region.
     ridge : float

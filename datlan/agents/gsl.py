@@ -1,4 +1,4 @@
-"""GSL: graph-based skill learning (Shoeleh & Asadpour 2017, reconstructed; SPEC 5).
+"""GSL: graph-based skill learning (Shoeleh & Asadpour 2017, reconstructed; docs/method.md, GSL).
 
 The no-transfer skill learner of the paper's comparison and the source of DATL_AN's skills:
 
@@ -51,9 +51,9 @@ class GslConfig:
     Attributes
     ----------
     n_random_episodes : int
-        SPEC 5: the first 10 episodes act at random and build the graph.
+        docs/method.md, GSL: the first 10 episodes act at random and build the graph.
     order, option_order : int
-        Fourier orders of the top level and of the option policies (SPEC 4: 5 and 3).
+        Fourier orders of the top level and of the option policies (docs/method.md, Learners: 5 and 3).
     basis : str
         Fourier basis kind (:class:`datlan.features.FourierBasis`).
     max_full_features : int

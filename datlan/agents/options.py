@@ -1,6 +1,6 @@
 """The option engine: SMDP SARSA(lambda) over primitive actions and region-to-region options.
 
-GSL (SPEC 5) and DATL_AN's target agent (SPEC 7) both learn through this engine; they differ
+GSL (docs/method.md, GSL) and DATL_AN's target agent (docs/method.md, DATL_AN) both learn through this engine; they differ
 only in where the options come from and how they start. The engine is arrays in, arrays out:
 
 - :class:`RegionLookup` gives the region (skill id) of any state: a table over state indices in
@@ -36,7 +36,7 @@ The algorithm, per primitive step ``(s, a, r, s')`` with ``g`` the region of ``s
 
 Every weight update uses the per-feature step size ``alpha / ||c_i||`` and the Dabney & Barto
 (2012) bound ``alpha <- min(alpha, 1 / |e . (gamma^k phi' - phi)|)`` when that product is
-negative (SPEC 4), with its own ``alpha`` per option and one for the top level.
+negative (docs/method.md, Learners), with its own ``alpha`` per option and one for the top level.
 
 Shapes: ``A`` primitive actions, ``O`` options, ``C = A + O`` choices, ``F`` top-level features
 (order 5), ``G`` option features (order 3), ``S`` state indices of a discrete world, ``N``
@@ -113,7 +113,7 @@ class EngineConfig:
     Parameters
     ----------
     gamma, lam, epsilon : float
-        SPEC 4: 0.99, 0.9, 0.05 after exploration.
+        docs/method.md, Learners: 0.99, 0.9, 0.05 after exploration.
     option_gamma : float
         Discount of the option policies' own Q-learning. Ours: with 0.99, off-policy linear
         Q-learning on the random-walk data diverges (docs/gsl.md); 0.95 contracts.
@@ -122,7 +122,7 @@ class EngineConfig:
     option_alpha : float
         Starting step size of each option policy (Dabney & Barto: 1, as the top level).
     subgoal_bonus : float
-        Pseudo-reward added when an option enters its target region (SPEC 5).
+        Pseudo-reward added when an option enters its target region (docs/method.md, GSL).
     max_option_steps : int
         An option that has not left its source region after this many steps ends.
     interrupt : bool
@@ -402,7 +402,7 @@ def options_from_regions(
     alpha: float = 1.0,
     bounds: tuple[float, float] = (-np.inf, np.inf),
 ) -> OptionSet:
-    """One option per ordered pair of adjacent regions (SPEC 5), zero weights.
+    """One option per ordered pair of adjacent regions (docs/method.md, GSL), zero weights.
 
     ``pairs`` (P, 2) restricts the options to these ordered pairs (e.g. :func:`crossing_pairs`
     of the exploration data, so that no option targets a region that can only be entered
@@ -1163,7 +1163,7 @@ class Engine:
     ----------
     world : World
     top_basis, option_basis : FourierBasis
-        Order 5 and order 3 over ``world.n_features_in`` dims (SPEC 4).
+        Order 5 and order 3 over ``world.n_features_in`` dims (docs/method.md, Learners).
     lookup : RegionLookup
     config : EngineConfig
     """

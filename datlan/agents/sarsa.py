@@ -1,4 +1,4 @@
-"""SARSA(lambda) with linear Fourier features (SPEC 4): the plain agent and the shared kernels.
+"""SARSA(lambda) with linear Fourier features (docs/method.md, Learners): the plain agent and the shared kernels.
 
 ``Q(s, a) = w_a . phi(s)`` with ``phi`` a Fourier basis of the scaled state. Per step, from
 ``(s, a)``: act, observe ``(r, s')``; pick ``a'`` epsilon-greedily (unless terminal); then
@@ -51,7 +51,7 @@ __all__ = [
 
 @dataclass(frozen=True)
 class SarsaConfig:
-    """SARSA(lambda) settings (defaults: conf/agent/sarsa.yaml, SPEC 4).
+    """SARSA(lambda) settings (defaults: conf/agent/sarsa.yaml, docs/method.md, Learners).
 
     Attributes
     ----------

@@ -1,4 +1,4 @@
-"""SCL: autonomous skill chaining (Konidaris & Barto 2009), the baseline of Table 2 (SPEC 6).
+"""SCL: autonomous skill chaining (Konidaris & Barto 2009), the baseline of Table 2 (docs/method.md, SCL).
 
 The chain is built online, while the agent learns the task:
 
@@ -36,7 +36,7 @@ Learning, per primitive step ``(s, a, r, s')``:
   available trained option whose greedy action in ``s`` was taken (Sutton, Precup & Singh
   1999), as GSL's engine does: an optimistic option's value falls from experience gathered
   without running it, instead of through many 100-step failures.
-- Step sizes: per-feature ``alpha / ||c_i||`` and the Dabney & Barto (2012) bound (SPEC 4),
+- Step sizes: per-feature ``alpha / ||c_i||`` and the Dabney & Barto (2012) bound (docs/method.md, Learners),
   one ``alpha`` per option and one for the top level, exactly as in
   :mod:`datlan.agents.sarsa`. Option features: Fourier order 3; top level: order 5.
 
@@ -93,26 +93,26 @@ GOAL = -1
 
 @dataclass(frozen=True)
 class SclConfig:
-    """Skill chaining settings (defaults equal ``conf/agent/scl.yaml``; SPEC 4 and 6).
+    """Skill chaining settings (defaults equal ``conf/agent/scl.yaml``; docs/method.md, Learners and 6).
 
     Attributes
     ----------
     alpha, lam, gamma, epsilon : float
-        As SARSA (SPEC 4); ``alpha`` starts the top level's and every option's step size.
+        As SARSA (docs/method.md, Learners); ``alpha`` starts the top level's and every option's step size.
     agent_order, option_order : int
         Fourier orders of the top level (5) and of the option policies (3).
     basis, max_full_features
-        Fourier basis kind and the full-basis threshold (SPEC 4).
+        Fourier basis kind and the full-basis threshold (docs/method.md, Learners).
     gestation_hits : int
-        Target hits before an option's classifier is fitted (SPEC 6: 3).
+        Target hits before an option's classifier is fitted (docs/method.md, SCL: 3).
     positive_window : int
-        States before each hit that become positive examples (SPEC 6: 20).
+        States before each hit that become positive examples (docs/method.md, SCL: 20).
     negative_window : int
         States before those that become negative examples.
     max_negatives : int
         Negative example slots per option (oldest overwritten first).
     option_timeout : int
-        Steps after which a running option has failed (SPEC 6: 100).
+        Steps after which a running option has failed (docs/method.md, SCL: 100).
     max_options : int
         Cap on the chain's length.
     coverage : float

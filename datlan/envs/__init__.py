@@ -1,4 +1,4 @@
-"""The two worlds of the paper: Four Room (SPEC 2) and Combat (SPEC 3).
+"""The two worlds of the paper: Four Room (docs/method.md, Four Room) and Combat (docs/method.md, Combat).
 
 Python side
 -----------
@@ -11,7 +11,7 @@ fourroom`` or ``kind: combat`` plus the fields of :class:`FourRoomConfig` or
   the learner applies), ``outcome(state, action, rng, noise=True)`` (the same from any valid
   state, no side effects: sample export);
 - ``n_actions``, ``action_names``, ``state_dim``, ``state_names``, ``state_low``,
-  ``state_high`` (d,), ``feature_mask`` (d,) bool (constant dims dropped, SPEC 3),
+  ``state_high`` (d,), ``feature_mask`` (d,) bool (constant dims dropped, docs/method.md, Combat),
   ``scale(states) -> [0, 1]^d'`` of the masked dims;
 - ``start_states`` (K, d) (reset draws one uniformly), ``eval_starts`` (the fixed greedy
   evaluation starts), ``explore_max_steps`` (the cap of a random episode);

@@ -1,4 +1,4 @@
-"""Combat (SPEC 3): the abstract StarCraft: Broodwar maneuvering model.
+"""Combat (docs/method.md, Combat): the abstract StarCraft: Broodwar maneuvering model.
 
 An agent in the arena ``[0, arena_size]^2`` faces ``n`` stationary enemies. Actions, ``2n + 1``
 of them: ``move_i`` (a step of ``step_length`` toward enemy i), ``fire_i`` (hit with
@@ -68,14 +68,14 @@ DEAD_RULES = {"keep": DEAD_KEEP, "nearest": DEAD_NEAREST}
 
 @dataclass(frozen=True)
 class CombatConfig:
-    """Parameters of a Combat game (defaults: conf/env/combat_base.yaml, SPEC 3).
+    """Parameters of a Combat game (defaults: conf/env/combat_base.yaml, docs/method.md, Combat).
 
     Attributes
     ----------
     name : str
         Game id (``game1`` ... ``game6``).
     enemies : tuple of (x, y)
-        Enemy positions (SPEC 1).
+        Enemy positions (docs/method.md, Scenarios).
     n_eval_episodes : int
         Greedy evaluation episodes, all from the single start state.
     fire_out_of_range : str

@@ -40,9 +40,9 @@ __all__ = [
 FOURROOM = 0
 #: ``EnvParams.kind`` of a Combat world.
 COMBAT = 1
-#: ``EnvParams.reward_kind``: the reading of eq. 9 that reproduces Table 2 (SPEC 3).
+#: ``EnvParams.reward_kind``: the reading of eq. 9 that reproduces Table 2 (docs/method.md, Combat).
 REWARD_TABLE2 = 0
-#: ``EnvParams.reward_kind``: the literal reading of the printed eq. 9 (SPEC 3 alternative).
+#: ``EnvParams.reward_kind``: the literal reading of the printed eq. 9 (docs/method.md, Combat alternative).
 REWARD_EQ9 = 1
 #: ``EnvParams.fire_out_of_range``: firing at a living enemy out of range does nothing (old rule).
 FIRE_STAY = 0

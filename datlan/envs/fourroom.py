@@ -1,4 +1,4 @@
-"""Four Room (SPEC 2): a grid of rooms joined by one-cell doorways, a fixed goal.
+"""Four Room (docs/method.md, Four Room): a grid of rooms joined by one-cell doorways, a fixed goal.
 
 State ``(row, col)`` with actions north, south, west, east; or, for the oriented agent
 (env5), ``(row, col, heading)`` with heading 0-3 = north, east, south, west and actions
@@ -41,7 +41,7 @@ class FourRoomConfig:
     oriented : bool
         State carries a heading; forward/backward/turn actions (env5).
     step_reward, wall_reward, goal_bonus : float
-        SPEC 2: -1 per step, -10 for a wall hit instead, +1000 on the goal (``goal_bonus: 100``
+        docs/method.md, Four Room: -1 per step, -10 for a wall hit instead, +1000 on the goal (``goal_bonus: 100``
         is the paper text's alternative).
     max_steps : int
         Episode cap.

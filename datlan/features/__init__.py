@@ -1,4 +1,4 @@
-"""Feature constructions for linear function approximation: the Fourier basis (SPEC 4)."""
+"""Feature constructions for linear function approximation: the Fourier basis (docs/method.md, Learners)."""
 
 from datlan.features.fourier import (
     FourierBasis,

@@ -1,4 +1,4 @@
-"""Fourier basis (Konidaris, Osentoski & Thomas 2011), SPEC 4.
+"""Fourier basis (Konidaris, Osentoski & Thomas 2011), docs/method.md, Learners.
 
 ``phi_i(x) = cos(pi c_i . x)`` for ``x`` in ``[0, 1]^d``; the per-feature step size is
 ``alpha_i = alpha / ||c_i||`` (``alpha`` for the bias ``c = 0``).
@@ -33,13 +33,13 @@ class FourierConfig:
     Attributes
     ----------
     order : int
-        Highest frequency per dimension (SPEC 4: agent 5, options 3).
+        Highest frequency per dimension (docs/method.md, Learners: agent 5, options 3).
     kind : str
         ``auto`` (full while ``(order + 1)^d <= max_full_features``, else coupled),
         ``full``, ``coupled`` (at most 2 non-zero entries per c) or ``independent``
         (at most 1: ``1 + d * order`` features).
     max_full_features : int
-        SPEC 4: the full basis is used up to 5,000 features.
+        docs/method.md, Learners: the full basis is used up to 5,000 features.
     """
 
     order: int = 5

@@ -49,7 +49,7 @@ __all__ = [
     "render_png",
 ]
 
-#: Interval drawn around mean learning curves (SPEC 8: mean and 95% interval over seeds).
+#: Interval drawn around mean learning curves (docs/method.md, Metrics: mean and 95% interval over seeds).
 CURVE_CONFIDENCE = 0.95
 _MCAP_MAGIC = b"\x89MCAP0\r\n"
 _SHOW_VALUES = 4  # list items printed before an ellipsis

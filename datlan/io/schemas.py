@@ -332,7 +332,7 @@ register_table(TableSchema("kept_samples", 1, "a target sample kept by the KNN f
     Column("action_map", "list<int64>", "(A_target,) source action mapped to each target action"),
 )))
 
-register_table(TableSchema("metrics", 1, "one Taylor & Stone metric value (SPEC 8)", (
+register_table(TableSchema("metrics", 1, "one Taylor & Stone metric value (docs/method.md, Metrics)", (
     Column("scenario", "string", "scenario id S1..S7"),
     _AGENT,
     Column("seed", "int64?", "seed; null for a value computed over all seeds"),

@@ -1,10 +1,10 @@
-"""Taylor & Stone (2009) metrics on arrays, as SPEC 8 defines them.
+"""Taylor & Stone (2009) metrics on arrays, as docs/method.md (Metrics) defines them.
 
 Glossary (paper section 5, Tables 1-3):
 
 - ``convergence_episode``, ``interactions_to_convergence``: the tables' "# Interactions".
 - ``jumpstart``, ``asymptotic_performance``, ``transfer_ratio``, ``time_to_threshold``: Table 3.
-- ``per_seed_metrics``, ``summarize``: the whole of SPEC 8 from the pipeline's tables.
+- ``per_seed_metrics``, ``summarize``: every metric of docs/method.md (Metrics) from the pipeline's tables.
 - ``SuccessTarget``, ``learned_by_steps``, ``learned_by_victory``: whether a run learned;
   ``censor``, ``censored_superiority``, ``censored_rank_test``: interactions where some runs
   did not (docs/metrics.md, "Learned runs").

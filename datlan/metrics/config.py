@@ -1,8 +1,8 @@
-"""Settings of the Taylor & Stone metrics (SPEC 8); defaults equal ``conf/metrics/default.yaml``.
+"""Settings of the Taylor & Stone metrics (docs/method.md, Metrics); defaults equal ``conf/metrics/default.yaml``.
 
 Episode numbers in this package are 1-based positions in a learning run: episode 1 is the
 first learning episode, and for GSL and DATL_AN episodes 1-10 are the random exploration
-episodes (SPEC 5).
+episodes (docs/method.md, GSL).
 """
 
 from __future__ import annotations
@@ -19,23 +19,23 @@ PERFORMANCE_MEASURES = ("final_window", "greedy")
 
 @dataclass(frozen=True)
 class MetricsConfig:
-    """Windows, tolerances and agent roles of SPEC 8.
+    """Windows, tolerances and agent roles of docs/method.md, Metrics.
 
     Attributes
     ----------
     convergence_window : int
         Episodes in the moving average of episode length whose approach to the final level
-        marks convergence (SPEC 8: 20).
+        marks convergence (docs/method.md, Metrics: 20).
     convergence_tolerance : float
-        Relative distance to the final level that counts as converged (SPEC 8: 5%).
+        Relative distance to the final level that counts as converged (docs/method.md, Metrics: 5%).
     final_window : int
         Last episodes whose mean length is the final level, and whose mean return is the
-        asymptotic performance (SPEC 8: 100).
+        asymptotic performance (docs/method.md, Metrics: 100).
     jumpstart_first, jumpstart_last : int
-        1-based, inclusive episode range of the jumpstart (SPEC 8: 11-20, the first episodes
+        1-based, inclusive episode range of the jumpstart (docs/method.md, Metrics: 11-20, the first episodes
         after the 10 exploration episodes).
     threshold_window : int
-        Episodes in the moving average of return compared with the threshold (SPEC 8: 10).
+        Episodes in the moving average of return compared with the threshold (docs/method.md, Metrics: 10).
     confidence : float
         Level of the intervals over seeds.
     interval : str
@@ -47,7 +47,7 @@ class MetricsConfig:
     baseline_agent : str
         The agent without transfer that transfer is measured against (the paper: GSL).
     reference_agent : str
-        The agent whose interactions are 100% in the sample-efficiency shares (SPEC 9: SARSA).
+        The agent whose interactions are 100% in the sample-efficiency shares (paper section 5: SARSA).
     performance : str
         Which measure is the tables' Return and Steps: ``"final_window"`` (mean over the last
         ``final_window`` learning episodes) or ``"greedy"`` (mean over the greedy evaluation

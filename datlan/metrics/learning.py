@@ -1,4 +1,4 @@
-"""Learning speed: moving averages, the convergence episode and interactions (SPEC 8).
+"""Learning speed: moving averages, the convergence episode and interactions (docs/method.md, Metrics).
 
 Shapes: ``E`` episodes of one learning run; any leading axes (``B`` seeds, ...) are kept, so
 every function works on one curve ``(E,)`` or on a batch ``(B, E)``. Episode numbers are
@@ -85,11 +85,11 @@ def convergence_episode(steps: np.ndarray, window: int, tolerance: float, n_fina
     steps : array (..., E)
         Episode lengths in primitive steps.
     window : int
-        Moving-average window ``w`` (SPEC 8: 20); the average exists from episode ``w`` on.
+        Moving-average window ``w`` (docs/method.md, Metrics: 20); the average exists from episode ``w`` on.
     tolerance : float
-        Relative tolerance (SPEC 8: 0.05).
+        Relative tolerance (docs/method.md, Metrics: 0.05).
     n_final : int
-        Episodes whose mean length is the final level (SPEC 8: 100).
+        Episodes whose mean length is the final level (docs/method.md, Metrics: 100).
 
     Returns
     -------

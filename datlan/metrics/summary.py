@@ -1,4 +1,4 @@
-"""SPEC 8 metrics from the pipeline's long-format tables, per scenario, agent and seed.
+"""The metrics of docs/method.md (Metrics) from the pipeline's long-format tables, per scenario, agent and seed.
 
 Inputs (contract in ``docs/developing.md``):
 
@@ -148,7 +148,7 @@ def per_seed_metrics(
     config: MetricsConfig,
     targets: Mapping[str, SuccessTarget] | None = None,
 ) -> pd.DataFrame:
-    """Every SPEC 8 metric for every (scenario, agent, seed), and whether the run learned.
+    """Every metric of docs/method.md (Metrics) for every (scenario, agent, seed), and whether the run learned.
 
     ``final_return``/``final_steps`` are means over the last ``config.final_window`` learning
     episodes, ``greedy_return``/``greedy_steps`` over the greedy evaluation episodes; ``return``
@@ -334,7 +334,7 @@ def summarize(per_seed: pd.DataFrame, config: MetricsConfig, seed: int = 0) -> p
 
 
 def interaction_shares(summary: pd.DataFrame, config: MetricsConfig) -> pd.DataFrame:
-    """Interactions to convergence as a percentage of the reference agent's (SPEC 9: SARSA).
+    """Interactions to convergence as a percentage of the reference agent's (paper section 5: SARSA).
 
     Means are over the runs that learned (interactions to convergence exist only for them); the
     counts say how many did.
@@ -370,7 +370,7 @@ def interaction_shares(summary: pd.DataFrame, config: MetricsConfig) -> pd.DataF
 
 
 def learning_curve_bands(curves: pd.DataFrame, confidence: float) -> pd.DataFrame:
-    """Per-episode mean and interval over seeds of return and steps (SPEC 8 learning curves).
+    """Per-episode mean and interval over seeds of return and steps (learning curves of docs/method.md, Metrics).
 
     Returns
     -------

@@ -1,4 +1,4 @@
-"""Transfer metrics of Taylor & Stone (2009), as SPEC 8 defines them.
+"""Transfer metrics of Taylor & Stone (2009), as docs/method.md (Metrics) defines them.
 
 Shapes: ``E`` episodes; ``(..., E)`` means one return curve ``(E,)`` or a batch of seeds
 ``(B, E)``, and results keep the leading axes. Episode numbers are 1-based positions.
@@ -11,7 +11,7 @@ Per-seed values therefore compare one TL run with the baseline's *seed-mean*:
 - ``jumpstart``: TL run's early mean return minus the baseline's early mean over its seeds;
 - ``transfer_ratio``: TL run's area against the baseline's mean-curve area, with the shift
   taken from the two mean curves. Areas are linear in the curve, so the mean over seeds of
-  the per-seed ratios equals the ratio of the mean curves, which is SPEC 8's definition;
+  the per-seed ratios equals the ratio of the mean curves, which is the docs/method.md (Metrics) definition;
 - ``time_to_threshold``: the threshold is the baseline's asymptotic performance (mean over
   its seeds), and each TL run either reaches it or does not.
 """
@@ -42,7 +42,7 @@ def early_performance(returns: np.ndarray, first: int, last: int) -> np.ndarray:
     ----------
     returns : array (..., E)
     first, last : int
-        SPEC 8: 11 and 20, the first ten episodes after exploration.
+        docs/method.md, Metrics: 11 and 20, the first ten episodes after exploration.
 
     Returns
     -------
@@ -66,7 +66,7 @@ def jumpstart(tl_returns: np.ndarray, baseline_returns: np.ndarray, first: int, 
     baseline_returns : array (..., E')
         Return curves of the baseline; all its curves are averaged (see module docstring).
     first, last : int
-        1-based inclusive episode range (SPEC 8: 11..20).
+        1-based inclusive episode range (docs/method.md, Metrics: 11..20).
 
     Returns
     -------
@@ -86,7 +86,7 @@ def asymptotic_performance(returns: np.ndarray, n_final: int) -> np.ndarray:
     ----------
     returns : array (..., E)
     n_final : int
-        SPEC 8: 100.
+        docs/method.md, Metrics: 100.
 
     Returns
     -------
@@ -102,7 +102,7 @@ def area_under_curve(returns: np.ndarray, floor: float) -> np.ndarray:
     ----------
     returns : array (..., E)
     floor : float
-        The shift; SPEC 8 uses the lowest mean return either compared curve reaches, which makes
+        The shift; docs/method.md, Metrics uses the lowest mean return either compared curve reaches, which makes
         both areas non-negative.
 
     Returns
@@ -123,7 +123,7 @@ def transfer_ratio(tl_returns: np.ndarray, baseline_curve: np.ndarray, floor: fl
         The baseline's mean return curve.
     floor : float, optional
         Shift of both curves before taking areas. Default: the lowest value either curve reaches,
-        which is SPEC 8's definition when both arguments are mean curves. For per-seed values pass
+        which is the docs/method.md (Metrics) definition when both arguments are mean curves. For per-seed values pass
         the floor of the two mean curves (see the module docstring).
 
     Returns
@@ -172,9 +172,9 @@ def time_to_threshold(returns: np.ndarray, threshold: float, window: int) -> Thr
     returns : array (..., E)
         Return curves of the TL agent.
     threshold : float
-        SPEC 8: the baseline's asymptotic performance.
+        docs/method.md, Metrics: the baseline's asymptotic performance.
     window : int
-        SPEC 8: 10. The average exists from episode ``window`` on, so the answer is ``>= window``.
+        docs/method.md, Metrics: 10. The average exists from episode ``window`` on, so the answer is ``>= window``.
 
     Returns
     -------

@@ -3,7 +3,7 @@
 Saving is ``datlan.io``'s job (:func:`datlan.io.figures.save_figure`, byte-reproducible).
 
 - :mod:`~datlan.plots.curves`: learning curves, paper Figures 4 and 5;
-- :mod:`~datlan.plots.shares`: interactions as a share of SARSA's against the paper's (SPEC 9);
+- :mod:`~datlan.plots.shares`: interactions as a share of SARSA's against the paper's (section 5);
 - :mod:`~datlan.plots.maps`: accessible regions over layouts, target cells by DANN skill;
 - :mod:`~datlan.plots.embedding`: the DANN embedding projected to 2-D, by domain and by skill.
 """

@@ -1,4 +1,4 @@
-"""Sample efficiency: interactions to convergence as a share of SARSA's, beside the paper's (SPEC 9)."""
+"""Sample efficiency: interactions to convergence as a share of SARSA's, beside the paper's (section 5)."""
 
 from __future__ import annotations
 

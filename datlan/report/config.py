@@ -130,7 +130,7 @@ class PaperValues:
         ``{table: {scenario: {measure: {agent: (mean, std)}}}}``; std is NaN where the paper
         prints none.
     interaction_shares : mapping
-        ``{scenario: {agent: percent of SARSA's interactions}}`` (SPEC 9).
+        ``{scenario: {agent: percent of SARSA's interactions}}`` (paper section 5).
     """
 
     tables: Mapping[str, Mapping[str, Mapping[str, Mapping[str, tuple[float, float]]]]]

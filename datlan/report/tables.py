@@ -270,7 +270,7 @@ def comparison_table(
 def share_table(
     shares: pd.DataFrame, config: ReportConfig, scenarios: Sequence[str], agents: Sequence[str]
 ) -> pd.DataFrame:
-    """Interactions as a percentage of SARSA's, ours and the paper's (SPEC 9), with learned counts.
+    """Interactions as a percentage of SARSA's, ours and the paper's (section 5), with learned counts.
 
     Returns
     -------

@@ -1,4 +1,4 @@
-"""Skills from experience: GSL's connectivity graph and accessible regions (SPEC 5).
+"""Skills from experience: GSL's connectivity graph and accessible regions (docs/method.md, GSL).
 
 Glossary (paper section 4.1, Shoeleh & Asadpour 2017):
 

@@ -1,4 +1,4 @@
-"""The connectivity graph of GSL (Shoeleh & Asadpour 2017; SPEC section 5).
+"""The connectivity graph of GSL (Shoeleh & Asadpour 2017; docs/method.md, GSL).
 
 The agent's random experience becomes a weighted undirected graph whose communities are the
 accessible regions (:mod:`datlan.skills.regions`).
@@ -52,9 +52,9 @@ class ConnectivityConfig:
     Parameters
     ----------
     max_nodes : int
-        Continuous worlds: at most this many subsampled states become nodes (SPEC 5: 2,000).
+        Continuous worlds: at most this many subsampled states become nodes (docs/method.md, GSL: 2,000).
     n_neighbors : int
-        Continuous worlds: k of the k-nearest-neighbour edges (SPEC 5: 10).
+        Continuous worlds: k of the k-nearest-neighbour edges (docs/method.md, GSL: 10).
     """
 
     max_nodes: int = 2000

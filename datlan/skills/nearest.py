@@ -1,7 +1,7 @@
 """Nearest graph nodes and the nearest-node vote, compiled.
 
 The skill id of a state that is not a node (a continuous state, or a cell the random walk
-never visited) is the majority region of its ``k`` nearest nodes (SPEC 5). The same compiled
+never visited) is the majority region of its ``k`` nearest nodes (docs/method.md, GSL). The same compiled
 functions serve the library (:func:`datlan.skills.regions.skill_id`) and the option engine's
 inner loop (:mod:`datlan.agents.options`), so both give every state the same region.
 

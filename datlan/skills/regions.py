@@ -1,4 +1,4 @@
-"""Accessible regions, the region graph, border states and skill ids (SPEC section 5).
+"""Accessible regions, the region graph, border states and skill ids (docs/method.md, GSL).
 
 GSL's skills are the communities of the connectivity graph ("accessible regions"). Here:
 
@@ -57,7 +57,7 @@ class RegionConfig:
     Parameters
     ----------
     resolution : float
-        Louvain resolution; 0.5 recovers the four rooms of ``classic`` (SPEC 5).
+        Louvain resolution; 0.5 recovers the four rooms of ``classic`` (docs/method.md, GSL).
     min_region_size : int
         Communities with fewer nodes merge into their best-connected neighbour.
     n_nearest : int

@@ -1,4 +1,4 @@
-"""DATL_AN transfer (paper section 4; SPEC 7): from source skills to target options.
+"""DATL_AN transfer (paper section 4; docs/method.md, DATL_AN): from source skills to target options.
 
 Glossary (name -> paper):
 

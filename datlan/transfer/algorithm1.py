@@ -1,4 +1,4 @@
-"""Algorithm 1 of the paper, with its bugs fixed (SPEC 7): the transferred options' policies.
+"""Algorithm 1 of the paper, with its bugs fixed (docs/method.md, DATL_AN): the transferred options' policies.
 
 (a) Offline regression (listing lines 7-13). For each kept target sample ``s_t`` with skill
     id ``i`` and each target action ``a_t``, the inter-task mapping gives a source sample

@@ -4,7 +4,7 @@ A classifier of source samples that is trained so that its features cannot tell 
 domain from the target domain. The public API knows nothing about reinforcement learning: it
 takes arrays of any widths and returns labels, embeddings and accuracies.
 
-Architecture (paper Figure 2, SPEC 7)::
+Architecture (paper Figure 2, docs/method.md, DATL_AN)::
 
     x_S (N_S, d_S) -> adapter_S --\                          /-> skill predictor   -> (N, L) logits
                                     > shared feature extractor

@@ -1,4 +1,4 @@
-"""Which transferred skills are admissible: matching- and trajectory-based fitness (paper 4.3, SPEC 7).
+"""Which transferred skills are admissible: matching- and trajectory-based fitness (paper 4.3, docs/method.md, DATL_AN).
 
 - Matching-based fitness of skill i: ``(n_T / N_T) / (n_S / N_S)``, its share of the target
   samples (labelled i by the DANN, after the KNN filter) over its share of the source samples:
@@ -8,7 +8,7 @@
   among the target exploration transitions that cross from region i into another region j,
   the fraction for which (i, j) is an edge of the source region graph. A skill whose region is
   never left in the target exploration has no evidence and gets fitness 0.
-- A skill is admissible when its fitness is ``>= theta`` (SPEC 7: 0.5).
+- A skill is admissible when its fitness is ``>= theta`` (docs/method.md, DATL_AN: 0.5).
 
 Shapes: ``N_S``/``N_T`` labelled samples, ``M`` transitions, ``K`` skills, ``E`` source edges.
 """
@@ -33,7 +33,7 @@ class FitnessConfig:
     kind : str
         ``matching`` (DATL_AN-MF) or ``trajectory`` (DATL_AN-TF).
     theta : float
-        Admissibility threshold (SPEC 7: 0.5).
+        Admissibility threshold (docs/method.md, DATL_AN: 0.5).
     """
 
     kind: str = "matching"

@@ -1,4 +1,4 @@
-"""Gestating skills (paper section 4.3, SPEC 7).
+"""Gestating skills (paper section 4.3, docs/method.md, DATL_AN).
 
 A transferred skill is not added to the agent's choices at once: for ``gestation_episodes``
 episodes it cannot be selected but its policy keeps learning off policy from every target

@@ -3,7 +3,7 @@
 After the DANN assigns a skill id to every target sample, a sample whose k nearest target
 neighbours in the shared feature space do not agree with its own id is dropped: it is noisy
 or lies on a region border, and transferring through it would be negative transfer. The rule
-is ``majority`` (more than half of the k neighbours share the id; SPEC 7 default, k = 5) or
+is ``majority`` (more than half of the k neighbours share the id; docs/method.md, DATL_AN default, k = 5) or
 ``unanimity`` (all k do).
 
 The neighbour search is exact. ``scipy.spatial.cKDTree`` proposes ``k + extra`` candidates
@@ -43,7 +43,7 @@ class KnnConfig:
     Attributes
     ----------
     k : int
-        Neighbours consulted (SPEC 7: 5).
+        Neighbours consulted (docs/method.md, DATL_AN: 5).
     rule : str
         ``majority`` or ``unanimity``.
     extra : int

@@ -1,4 +1,4 @@
-"""Transfer samples (paper eq. 3-4, SPEC 7): a state and what every action does from it.
+"""Transfer samples (paper eq. 3-4, docs/method.md, DATL_AN): a state and what every action does from it.
 
 For a state ``s`` of a domain with actions ``a_1..a_k`` the sample is::
 
@@ -14,7 +14,7 @@ One sample per distinct state: the KNN filter's neighbours must be other states,
 of the same state (a state visited 50 times would otherwise always agree with itself).
 States are kept in order of first visit.
 
-Q-values are off by default (SPEC 7): target Q-values do not exist before target learning.
+Q-values are off by default (docs/method.md, DATL_AN): target Q-values do not exist before target learning.
 With ``include_q``, source Q comes from the learned agent and target Q from discounted
 Monte-Carlo returns of the exploration episodes (mean over the visits of each state-action
 pair; 0 where a pair was never tried).
@@ -41,11 +41,11 @@ class SampleConfig:
     Attributes
     ----------
     include_q : bool
-        Append each action's Q-value (SPEC 7 ablation; off by default).
+        Append each action's Q-value (docs/method.md, DATL_AN ablation; off by default).
     noise : bool
         Query with the learning-time reward noise (Combat); Four Room has none.
     gamma : float
-        Discount of the Monte-Carlo target Q-values (SPEC 4: 0.99).
+        Discount of the Monte-Carlo target Q-values (docs/method.md, Learners: 0.99).
     """
 
     include_q: bool = False

@@ -58,7 +58,7 @@ def test_learns_classic_and_reruns_identically():
     # the exploration episodes are episodes 1-10
     np.testing.assert_array_equal(c1.steps[:10], a.transitions_.episode_steps())
     assert a.regions_.n_regions == 4
-    # learned: the last 50 episodes average a few steps more than the optimum (7.6, SPEC 2)
+    # learned: the last 50 episodes average a few steps more than the optimum (7.6, docs/method.md, Four Room)
     assert c1.steps[-50:].mean() < 15
     assert c1.steps[10:30].mean() > c1.steps[-50:].mean()
 
@@ -99,9 +99,9 @@ def test_runs_in_every_kind_of_world(name, overrides):
 @pytest.mark.slow
 def test_env1_near_optimal_and_fewer_interactions_than_sarsa():
     """The issue's claim on a small seed set: GSL's greedy policy is near optimal on env1 and it
-    needs fewer interactions to converge (SPEC 8) than SARSA, on average over the seeds.
+    needs fewer interactions to converge (docs/method.md, Metrics) than SARSA, on average over the seeds.
 
-    (SPEC 8's convergence is relative to an agent's own final level, so a SARSA run that never
+    (the docs/method.md (Metrics) convergence is relative to an agent's own final level, so a SARSA run that never
     learns can "converge" early; the mean over two seeds is what GSL must beat.)"""
     world = load_world("env1", n_eval_starts=40)
     seeds = [0, 1]

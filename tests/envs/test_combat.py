@@ -1,4 +1,4 @@
-"""Combat dynamics, hit probability, rewards and termination (SPEC 3)."""
+"""Combat dynamics, hit probability, rewards and termination (docs/method.md, Combat)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Four Room dynamics and rewards (SPEC 2)."""
+"""Four Room dynamics and rewards (docs/method.md, Four Room)."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""Layout parsing and the shipped Four Room layouts (SPEC 2)."""
+"""Layout parsing and the shipped Four Room layouts (docs/method.md, Four Room)."""
 
 from __future__ import annotations
 

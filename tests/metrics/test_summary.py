@@ -1,4 +1,4 @@
-"""SPEC 8 from long-format tables: a tiny hand-made scenario whose every number is worked out here."""
+"""docs/method.md, Metrics from long-format tables: a tiny hand-made scenario whose every number is worked out here."""
 
 import json
 

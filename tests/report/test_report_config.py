@@ -28,7 +28,7 @@ def test_paper_table_values_are_parsed(report_config):
 
 
 def test_table1_return_plus_steps_is_1000(report_config):
-    # SPEC 2: every row of the paper's Table 1 satisfies Return + Steps = 1000 (a check on the typing).
+    # docs/method.md, Four Room: every row of the paper's Table 1 satisfies Return + Steps = 1000 (a check on the typing).
     for scenario in ("S1", "S2", "S3", "S4"):
         for agent in ("datlan_mf", "gsl", "sarsa"):
             ret = report_config.paper.value("table1", scenario, "return", agent)[0]
@@ -37,7 +37,7 @@ def test_table1_return_plus_steps_is_1000(report_config):
 
 
 def test_spec9_shares_agree_with_the_tables(report_config):
-    # SPEC 9's rounded shares follow from Tables 1-2: interactions over SARSA's, to within 1.5 points
+    # the paper's rounded shares (section 5) follow from Tables 1-2: interactions over SARSA's, to within 1.5 points
     # (the paper's text rounds loosely; S7's GSL share is 66.3%).
     paper = report_config.paper
     for scenario, shares in paper.interaction_shares.items():

@@ -32,7 +32,7 @@ def load_world(name: str, **overrides):
     """The world ``name`` with config fields replaced by ``overrides``."""
     return make_env({**env_mapping(name), **overrides})
 
-# Sutton, Precup & Singh (1999), SPEC 2: hallways (3,6), (6,2), (7,9), (10,6); goal (7,9)
+# Sutton, Precup & Singh (1999), docs/method.md, Four Room: hallways (3,6), (6,2), (7,9), (10,6); goal (7,9)
 CLASSIC = """\
 #############
 #.....#.....#

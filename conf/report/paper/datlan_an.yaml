@@ -1,5 +1,5 @@
 # The numbers the paper prints, typed here once and only here: reference values that the report
-# sets beside this run's results. The paper's "DATL_AN" column is DATL_AN-MF (SPEC 4: "Tables use
+# sets beside this run's results. The paper's "DATL_AN" column is DATL_AN-MF (docs/method.md, Learners: "Tables use
 # DATL_AN-MF"). A cell is either a number (mean) or {mean, std}; std is over 30 runs.
 
 # Paper Table 1 (Four Room, S1-S4): Return, # Steps, # Interactions of DATL_AN, GSL and SARSA.
@@ -112,7 +112,7 @@ table3:
     transfer_ratio: {datlan_mf: {mean: 9.46, std: 0.02}}
     time_to_threshold: {datlan_mf: {mean: 447, std: 29}}
 
-# SPEC 9 (paper section 5 text, rounded by the paper): interactions as % of SARSA's.
+# Paper section 5's text (its interaction shares, rounded by the paper): interactions as % of SARSA's.
 interaction_shares:
   S1: {datlan_mf: 22, gsl: 69}
   S2: {datlan_mf: 27, gsl: 67}
