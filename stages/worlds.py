@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import functools
 import itertools
 import sys
 
@@ -47,8 +48,10 @@ def criteria() -> dict:
     return OmegaConf.to_container(OmegaConf.load(CONF_DIR / "worlds.yaml"))
 
 
+@functools.lru_cache(maxsize=None)
 def world_config(name: str):
-    """The validated config of world ``name`` (its own values) with the SARSA and GSL agents."""
+    """The validated config of world ``name`` (its own values) with the SARSA and GSL agents
+    (composed once per name: a search builds thousands of candidates of one world)."""
     return compose([f"env={name}", _OWN_VALUES], reads=("env", "agents.sarsa", "agents.gsl"))
 
 
