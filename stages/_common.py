@@ -453,11 +453,17 @@ def run_lock(stage: Stage) -> Iterator[None]:
         return
     tmp = tmp_root(stage.cfg.paths, stage.repo)
     lock_path = tmp / f"{_key(target)}.run.lock"
+    # The folders above tmp that this run creates (data/ on a fresh checkout): a run that fails
+    # before writing anything removes them again, so it leaves the tree as it found it.
+    created = [folder for folder in tmp.parents if not folder.exists()]
     fd = _take_lock(tmp, lock_path, target)
     try:
         yield
     finally:
         _drop_lock(tmp, lock_path, fd)
+        for folder in created:  # innermost first; only while empty
+            with contextlib.suppress(OSError):
+                folder.rmdir()
 
 
 class OutputSwap:
