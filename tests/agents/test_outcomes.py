@@ -5,7 +5,10 @@ enters the goal, -1 or -10 otherwise. Combat without reward noise (one enemy): (
 is 13 n + 8 - taken >= 13 n - 1 after a victory and at most 13 n - 11 otherwise (docs/metrics.md).
 """
 
+from pathlib import Path
+
 import numpy as np
+import yaml
 import pytest
 
 from datlan.agents.gsl import GSL, GslConfig
@@ -17,21 +20,9 @@ from datlan.envs.combat import CombatConfig
 from datlan.envs.core import env_success
 from datlan.envs.fourroom import FourRoomConfig
 
-CLASSIC = "\n".join([
-    "#############",
-    "#.....#.....#",
-    "#.....#.....#",
-    "#...........#",
-    "#.....#.....#",
-    "#.....#.....#",
-    "##.####.....#",
-    "#.....###G###",
-    "#.....#.....#",
-    "#.....#.....#",
-    "#...........#",
-    "#.....#.....#",
-    "#############",
-])
+# The classic layout, read from its config (one source for the layout).
+CLASSIC = yaml.safe_load((Path(__file__).resolve().parents[2] / "conf" / "env" / "classic.yaml")
+                         .read_text(encoding="utf-8"))["layout"]
 # A 3x3 room around the goal: half of the starts are one step from it.
 ROOM = "#####\n#...#\n#.G.#\n#...#\n#####"
 AGENTS = {"sarsa": lambda seed: SarsaLambda(), "gsl": lambda seed: GSL(GslConfig()), "scl": lambda seed: SkillChaining()}

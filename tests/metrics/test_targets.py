@@ -1,6 +1,9 @@
 """What success is per world (compute_metrics' success_target), checked against an independent BFS."""
 
+from pathlib import Path
+
 import numpy as np
+import yaml
 
 from datlan.envs import make_env
 from datlan.envs.combat import CombatConfig
@@ -9,21 +12,9 @@ from datlan.envs.layout import shortest_path_lengths
 from datlan.metrics import STEPS, VICTORY
 from stages.compute_metrics import success_target
 
-CLASSIC = "\n".join([
-    "#############",
-    "#.....#.....#",
-    "#.....#.....#",
-    "#...........#",
-    "#.....#.....#",
-    "#.....#.....#",
-    "##.####.....#",
-    "#.....###G###",
-    "#.....#.....#",
-    "#.....#.....#",
-    "#...........#",
-    "#.....#.....#",
-    "#############",
-])
+# The classic layout, read from its config (one source for the layout).
+CLASSIC = yaml.safe_load((Path(__file__).resolve().parents[2] / "conf" / "env" / "classic.yaml")
+                         .read_text(encoding="utf-8"))["layout"]
 
 
 def test_four_room_target_is_the_mean_shortest_path_over_each_start_set():
