@@ -276,6 +276,11 @@ class DANN:
             optimiser.step()
             label_losses.append(label_loss.item())
             domain_losses.append(domain_loss.item())
+            if not np.isfinite(label_losses[-1] + domain_losses[-1]):
+                raise FloatingPointError(
+                    f"the DANN's loss is not finite at step {step + 1} of {cfg.n_steps} (label {label_losses[-1]}, "
+                    f"domain {domain_losses[-1]}): training diverged; lower the initial learning rate "
+                    f"dann.mu_0 (now {cfg.mu_0}, default {DannConfig.mu_0})")
 
             if (step + 1) % cfg.eval_every == 0 or step + 1 == cfg.n_steps:
                 self.network_ = net

@@ -7,11 +7,16 @@ without importing torch. :mod:`datlan.transfer.dann` re-exports :class:`DannConf
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+import math
+from dataclasses import dataclass, field, fields
+
+import numpy as np
 
 __all__ = ["DannConfig"]
 
 _SELECTIONS = ("source_validation", "reverse_validation", "last")
+#: The largest learning rate torch can apply to the float32 weights.
+_FLOAT32_MAX = float(np.finfo(np.float32).max)
 
 
 @dataclass(frozen=True)
@@ -83,8 +88,13 @@ class DannConfig:
             raise ValueError(f"feature_widths must be a non-empty list of widths >= 1, got {self.feature_widths}")
         if self.batch_size < 2 or self.batch_size % 2:
             raise ValueError(f"batch_size must be even and >= 2 (half source, half target), got {self.batch_size}")
-        if self.mu_0 <= 0:
-            raise ValueError(f"mu_0 must be > 0, got {self.mu_0}")
+        for f in fields(self):
+            value = getattr(self, f.name)
+            if isinstance(value, float) and not math.isfinite(value):
+                raise ValueError(f"{f.name} must be a finite number, got {value}")
+        if not 0 < self.mu_0 <= _FLOAT32_MAX:
+            raise ValueError(f"mu_0 must be > 0 and at most {_FLOAT32_MAX:.4g} (the network trains in float32), "
+                             f"got {self.mu_0}")
         if not 0.0 <= self.momentum < 1.0:
             raise ValueError(f"momentum must lie in [0, 1), got {self.momentum}")
         if not 0.0 <= self.validation_fraction < 1.0:

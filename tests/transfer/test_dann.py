@@ -159,3 +159,17 @@ def test_bad_inputs_are_named():
     model = DANN(DannConfig(n_steps=10, eval_every=10)).fit(xs, ys, xt, seed=0)
     with pytest.raises(ValueError, match="domain"):
         model.predict(xt, "test")
+
+
+@pytest.mark.parametrize("key", ["mu_0", "lr_alpha", "weight_decay"])
+def test_non_finite_numbers_are_refused(key):
+    with pytest.raises(ValueError, match=f"{key} must be a finite number, got nan"):
+        DannConfig(**{key: float("nan")})
+
+
+def test_a_diverging_training_names_the_learning_rate():
+    xs, ys, xt = small_problem()
+    with pytest.raises(FloatingPointError, match=r"not finite at step \d+ of 20.*dann\.mu_0 \(now 1e\+30"):
+        DANN(DannConfig(n_steps=20, eval_every=10, mu_0=1e30)).fit(xs, ys, xt, seed=0)
+    with pytest.raises(ValueError, match="mu_0 must be > 0 and at most 3.403e\\+38"):
+        DannConfig(mu_0=1e308)
