@@ -162,6 +162,10 @@ class ProfileConfig:
     env_overrides : dict
         Per world kind (``fourroom``, ``combat``), values that replace the environment configs'
         own in every world of that kind (e.g. a shorter episode cap for a quick profile).
+    max_seeds : dict
+        Per world set (an environment's ``world_set``: ``main``, ``large``), the most seeds
+        any stage runs in it: the first ``max_seeds[set]`` of :attr:`seeds`. A set it does
+        not name runs every seed. The cost bound of the large set (docs/worlds.md).
     """
 
     name: str
@@ -170,8 +174,12 @@ class ProfileConfig:
     n_episodes: int
     replay_seeds: int = 1
     env_overrides: dict[str, dict[str, int | float | bool]] = dataclasses.field(default_factory=dict)
+    max_seeds: dict[str, int] = dataclasses.field(default_factory=dict)
 
     def __post_init__(self) -> None:
+        for world_set, cap in self.max_seeds.items():
+            if not isinstance(cap, int) or isinstance(cap, bool) or cap < 1:
+                raise ValueError(f"max_seeds.{world_set} must be a whole number >= 1, got {cap!r}")
         if self.replay_seeds < 0:
             raise ValueError(f"replay_seeds must be >= 0, got {self.replay_seeds}")
         for kind, values in self.env_overrides.items():
@@ -195,6 +203,14 @@ class ProfileConfig:
     def seeds(self) -> tuple[int, ...]:
         """The root seeds of this profile, in order."""
         return tuple(range(self.first_seed, self.first_seed + self.n_seeds))
+
+    def seeds_in(self, world_set: str) -> tuple[int, ...]:
+        """The root seeds the worlds of ``world_set`` run: the first ``max_seeds[world_set]``.
+
+        >>> ProfileConfig("p", n_seeds=30, first_seed=0, n_episodes=1, max_seeds={"large": 2}).seeds_in("large")
+        (0, 1)
+        """
+        return self.seeds[: self.max_seeds.get(world_set, self.n_seeds)]
 
 
 @dataclasses.dataclass(frozen=True)
@@ -226,6 +242,10 @@ class ScenarioConfig:
             raise ValueError(f"agents {unknown} are not defined; choose from {list(AGENT_NAMES)}")
         if not self.agents:
             raise ValueError(f"agents must name at least one of {list(AGENT_NAMES)}")
+        if self.source.world_set != self.target.world_set:
+            raise ValueError(f"a scenario's worlds must share one world set, so that both run the same seeds "
+                             f"(profile.max_seeds): source {self.source.name} is in {self.source.world_set!r}, "
+                             f"target {self.target.name} in {self.target.world_set!r}; give them one world_set")
 
 
 @dataclasses.dataclass(frozen=True)

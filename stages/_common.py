@@ -201,8 +201,15 @@ class Stage:
 
     @property
     def seeds(self) -> tuple[int, ...]:
-        """The root seeds of the profile."""
-        return self.cfg.profile.seeds
+        """The root seeds this stage runs: the profile's, capped for the world set of its
+        environment or scenario (``profile.max_seeds``; a scenario's worlds share one set)."""
+        world = getattr(self.cfg, "env", None) or getattr(getattr(self.cfg, "scenario", None), "source", None)
+        return self.cfg.profile.seeds if world is None else self.cfg.profile.seeds_in(world.world_set)
+
+    def for_scenario(self, scenario: Any) -> "Stage":
+        """This stage seen from ``scenario`` (a :class:`ScenarioConfig`): its seeds and the
+        provenance checks of what it reads are the scenario's (the report reads every one)."""
+        return dataclasses.replace(self, cfg=dataclasses.replace(self.cfg, scenario=scenario))
 
     @property
     def env(self) -> Any:

@@ -77,11 +77,12 @@ def run(stage: Stage) -> None:
     curves, metrics, method, accuracy = [], [], [], []
     for name in available("scenario"):
         scenario = stage.scenario_config(name)
+        scenario_stage = stage.for_scenario(scenario)  # its seeds: the scenario's world set may run fewer
         folder, producer = f"{stage.cfg.paths.metrics}/{name}", f"compute_metrics@{name}"
-        metrics.append(stage.read(read_frame, f"{folder}/{METRICS}", producer, schema="metrics"))
-        curves.append(stage.read(read_frame, f"{folder}/{CURVES}", producer, schema="learning_curves"))
-        method.append(method_inputs(stage, scenario))
-        rooms = room_accuracy(stage, scenario)
+        metrics.append(scenario_stage.read(read_frame, f"{folder}/{METRICS}", producer, schema="metrics"))
+        curves.append(scenario_stage.read(read_frame, f"{folder}/{CURVES}", producer, schema="learning_curves"))
+        method.append(method_inputs(scenario_stage, scenario))
+        rooms = room_accuracy(scenario_stage, scenario)
         if rooms is not None:
             accuracy.append(rooms)
             for row in rooms.itertuples(index=False):

@@ -214,6 +214,24 @@ def test_layouts_are_checked_naming_the_key(layout, expected):
         validate(ExperimentConfig, data)
 
 
+def test_a_world_set_caps_its_seeds():
+    profile = validate(ProfileConfig, {**PROFILE, "max_seeds": {"large": 2}})
+    assert profile.seeds_in("large") == (5, 6) and profile.seeds_in("main") == profile.seeds == (5, 6, 7)
+    assert validate(ProfileConfig, {**PROFILE, "max_seeds": {"large": 9}}).seeds_in("large") == (5, 6, 7)
+    with pytest.raises(ConfigError, match=r"max_seeds.large must be a whole number >= 1, got 0"):
+        validate(ProfileConfig, {**PROFILE, "max_seeds": {"large": 0}}, "profile")
+
+
+def test_a_scenario_stays_in_one_world_set():
+    world = _fourroom("####\n#G.#\n####")
+    scenario = {"name": "S1", "kind": "homogeneous", "agents": ["gsl"], "source": world,
+                "target": {**world, "world_set": "large"}}
+    with pytest.raises(ConfigError, match=r"invalid config 'scenario': .*source t is in 'main', target t in 'large'"):
+        validate(ExperimentConfig, {"profile": PROFILE, "paths": PATHS, "scenario": scenario})
+    with pytest.raises(ConfigError, match=r"config key 'env.world_set' must be a plain name"):
+        validate(ExperimentConfig, {"profile": PROFILE, "paths": PATHS, "env": {**world, "world_set": "a b"}})
+
+
 def test_scenario_layouts_name_their_side():
     good, bad = _fourroom("####\n#G.#\n####"), _fourroom("###\n#G#\n###")
     scenario = {"name": "S1", "kind": "homogeneous", "agents": ["gsl"], "source": good, "target": bad}

@@ -25,3 +25,4 @@ fire_out_of_range: approach  # fire at a living enemy out of range steps toward 
                              # order, paper: "if the enemy is within the weapon range ... the
                              # agent will fire at it"); old rule: stay (nothing happens)
 wasted_fire_reward: 0.0   # added when a fire does nothing; eq. 9 has no such term (-9 was tried: worse)
+world_set: main         # the set of worlds profile.max_seeds may cap (only the Four Room large set is capped)

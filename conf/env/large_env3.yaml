@@ -5,6 +5,7 @@ defaults:
   - _self_
 
 name: large_env3
+world_set: large        # the large set: profile.max_seeds.large caps its seeds (docs/worlds.md, "The large set")
 # The large set's cost bound (docs/worlds.md, "The large set"): an agent that cannot represent
 # these worlds runs capped episodes, so the cap and the evaluation starts bound its cost.
 max_steps: 2000         # ours: the medium profile's Four Room cap (conf/profile/medium.yaml), not the paper's 10,000

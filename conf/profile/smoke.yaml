@@ -7,6 +7,8 @@ profile:
   first_seed: 0
   n_episodes: 30     # the 10 random episodes of GSL and DATL_AN plus 20 learning ones
   replay_seeds: 1
+  max_seeds:
+    large: 1           # the large set (L1-L4) on one seed: the cap's path through the DAG, at the least cost
   env_overrides:
     fourroom:
       max_steps: 500           # a barely trained policy must not wander 10,000 steps

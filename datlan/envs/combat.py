@@ -54,7 +54,7 @@ from datlan.envs.core import (
     REWARD_TABLE2,
     EnvParams,
 )
-from datlan.envs.world import World
+from datlan.envs.world import World, check_world_set
 
 __all__ = ["CombatConfig", "Combat", "REWARD_KINDS", "FIRE_RULES", "DEAD_RULES"]
 
@@ -84,6 +84,8 @@ class CombatConfig:
         ``nearest`` or ``keep`` (module docstring).
     wasted_fire_reward : float
         Added to the reward of a fire that does nothing.
+    world_set : str
+        The set of worlds this one belongs to (as :class:`datlan.envs.fourroom.FourRoomConfig`'s).
     """
 
     name: str
@@ -108,8 +110,10 @@ class CombatConfig:
     fire_out_of_range: str = "approach"
     dead_target: str = "nearest"
     wasted_fire_reward: float = 0.0
+    world_set: str = "main"
 
     def __post_init__(self) -> None:
+        check_world_set(self.world_set)
         if self.reward not in REWARD_KINDS:
             raise ValueError(f"reward must be one of {sorted(REWARD_KINDS)}, got {self.reward!r}")
         if self.fire_out_of_range not in FIRE_RULES:

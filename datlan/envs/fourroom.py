@@ -19,7 +19,7 @@ import numpy as np
 
 from datlan.envs.core import FOURROOM, REWARD_TABLE2, EnvParams
 from datlan.envs.layout import Layout, parse_layout
-from datlan.envs.world import World
+from datlan.envs.world import World, check_world_set
 
 __all__ = ["FourRoomConfig", "FourRoom"]
 
@@ -50,6 +50,10 @@ class FourRoomConfig:
     n_eval_starts : int
         Number of greedy evaluation start states, spread evenly over the start states in
         row-major order; 0 evaluates from every start state.
+    world_set : str
+        The set of worlds this one belongs to (``main``; ``large`` for the large set of
+        docs/worlds.md). A profile may cap the seeds of a set (``profile.max_seeds``); the
+        world itself does not depend on it.
     """
 
     name: str
@@ -61,8 +65,10 @@ class FourRoomConfig:
     max_steps: int = 10_000
     explore_max_steps: int = 1_000
     n_eval_starts: int = 0
+    world_set: str = "main"
 
     def __post_init__(self) -> None:
+        check_world_set(self.world_set)
         for key in ("max_steps", "explore_max_steps"):
             if getattr(self, key) < 1:
                 raise ValueError(f"{key} must be >= 1, got {getattr(self, key)}")

@@ -10,7 +10,13 @@ import numpy as np
 
 from datlan.envs.core import EnvParams
 
-__all__ = ["World"]
+__all__ = ["World", "check_world_set"]
+
+
+def check_world_set(name: str) -> None:
+    """Refuse a world-set name that is not a plain identifier (``main``, ``large``)."""
+    if not isinstance(name, str) or not name.isidentifier():
+        raise ValueError(f"world_set must be a plain name such as 'main' or 'large', got {name!r}")
 
 
 class World:

@@ -1,7 +1,11 @@
 """The smoke profile end to end: `dvc repro` in a fresh copy of the repository.
 
-One module-scoped run of the whole DAG (``python -m stages.repro --profile smoke``, what
-``make repro PROFILE=smoke`` runs) in a temporary git repository made of the tracked files;
+One module-scoped run of the DAG (``python -m stages.repro --profile smoke``, what
+``make repro PROFILE=smoke`` runs) in a temporary git repository made of the tracked files,
+with the large set cut to L1 (:data:`LARGE_KEPT`): L2-L4 run S2-S4's stages and commands on
+other worlds, so they add 24 stage instances and nothing the DAG does not already check
+(tests/pipeline/test_dvc.py checks every scenario's wiring; L1 keeps the seed cap of the large
+set, ``profile.max_seeds``, in the run, and a report over scenarios of different seed counts);
 then: every declared output exists, a second ``dvc repro`` has nothing to do, rerunning a
 stage by hand gives byte-identical files, and a two-scenario joblib multirun writes the same
 artifacts at the same paths.
@@ -26,6 +30,25 @@ pytestmark = pytest.mark.slow
 
 ROOT = Path(__file__).resolve().parents[2]
 
+#: The large-set worlds and scenario the end-to-end DAG keeps (the module docstring).
+LARGE_KEPT = {"large_env1", "large_env2", "L1"}
+
+
+def _cut_large_set(repo: Path) -> None:
+    """Drop the large set's scenarios and worlds but :data:`LARGE_KEPT` from the copy's DAG."""
+    dvc_file = repo / "dvc.yaml"
+    dvc = yaml.safe_load(dvc_file.read_text())
+    for entry in dvc["vars"]:
+        if isinstance(entry, dict):
+            for table in ("envs", "sources", "targets", "scenarios"):
+                if table in entry:
+                    entry[table] = {k: v for k, v in entry[table].items()
+                                    if not (k.startswith(("large_", "L")) and k not in LARGE_KEPT)}
+    dvc_file.write_text(yaml.safe_dump(dvc, sort_keys=False))
+    for path in (repo / "conf" / "scenario").glob("L*.yaml"):
+        if path.stem not in LARGE_KEPT:
+            path.unlink()
+
 
 def _run(args: list[str], cwd: Path, check: bool = True) -> subprocess.CompletedProcess:
     env = dict(os.environ, PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}")
@@ -46,6 +69,7 @@ def repo(tmp_path_factory) -> Path:
     """A fresh git repository of the tracked files, with the smoke DAG reproduced in it."""
     repo = tmp_path_factory.mktemp("datlan")
     copy_tracked(ROOT, repo)
+    _cut_large_set(repo)
     copy_numba_cache(ROOT, repo)  # git-ignored and .dvcignore'd: neither git nor DVC sees it
     _run(["git", "init", "-q"], repo)
     _run(["git", "add", "-A"], repo)
@@ -70,6 +94,14 @@ def test_every_stage_made_its_outputs(repo):
     assert not missing
     assert (repo / "reports" / "README.md").read_text().strip()
     assert (repo / "reports" / "metrics.json").is_file()
+
+
+def test_the_large_set_runs_the_seeds_its_cap_allows(repo):
+    import pandas as pd
+
+    seeds = {name: sorted(pd.read_parquet(repo / "data" / "metrics" / name / "metrics.parquet")["seed"].unique())
+             for name in ("S1", "L1")}
+    assert seeds == {"S1": [0, 1], "L1": [0]}  # conf/profile/smoke.yaml: 2 seeds, max_seeds.large 1
 
 
 def test_second_repro_has_nothing_to_do(repo):

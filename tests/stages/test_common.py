@@ -59,6 +59,17 @@ def test_available_lists_conf_options():
     assert {"paper", "smoke", "default"} <= set(available("profile"))
 
 
+def test_a_stage_runs_the_seeds_of_its_world_set():
+    cap = ["profile=paper", "+profile.max_seeds={large: 3}"]
+    seeds = {over: Stage("demo", compose([*cap, over]), logging.getLogger("stages.demo")).seeds
+             for over in ("env=large_env2", "scenario=L1", "env=env2", "scenario=S1")}
+    assert seeds == {"env=large_env2": (0, 1, 2), "scenario=L1": (0, 1, 2),
+                     "env=env2": tuple(range(30)), "scenario=S1": tuple(range(30))}
+    report = Stage("report", compose(cap), logging.getLogger("stages.demo"))
+    assert report.seeds == tuple(range(30))
+    assert report.for_scenario(report.scenario_config("L2")).seeds == (0, 1, 2)
+
+
 def test_read_missing_file_names_file_and_producer(tmp_path):
     path = tmp_path / "explore" / "env1" / "transitions.parquet"
     with pytest.raises(MissingArtifactError) as err:
