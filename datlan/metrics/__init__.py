@@ -10,8 +10,11 @@ Glossary (paper section 5, Tables 1-3):
   did not (docs/metrics.md, "Learned runs").
 - ``scenario_room_accuracy``: does the DANN assign target cells to the source skill of their room
   (docs/metrics.md, "DANN room accuracy").
+- ``iqm``, ``stratified_bootstrap_iqm``, ``bootstrap_curve_band``, ``ratio_interval``: the figures'
+  aggregates and intervals (interquartile mean over runs, bootstrap bands, a share's interval).
 """
 
+from datlan.metrics.aggregate import bootstrap_curve_band, iqm, ratio_interval, stratified_bootstrap_iqm
 from datlan.metrics.config import PERFORMANCE_MEASURES, MetricsConfig
 from datlan.metrics.intervals import SeedSummary, bootstrap_interval, t_interval
 from datlan.metrics.learned import (
@@ -58,6 +61,10 @@ from datlan.metrics.transfer import (
 )
 
 __all__ = [
+    "iqm",
+    "stratified_bootstrap_iqm",
+    "bootstrap_curve_band",
+    "ratio_interval",
     "MetricsConfig",
     "PERFORMANCE_MEASURES",
     "STEPS",
