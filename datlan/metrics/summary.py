@@ -398,6 +398,12 @@ def metrics_json(summary: pd.DataFrame) -> dict:
     """Nested ``{scenario: {agent: {metric: {"mean", "std", "n_valid"}}}}`` for ``dvc metrics show``.
 
     NaN becomes ``None`` so that the result is valid JSON.
+
+    >>> import pandas as pd
+    >>> summary = pd.DataFrame({"scenario": ["S1"], "agent": ["datlan_tf"], "metric": ["jumpstart"],
+    ...                         "mean": [2.5], "std": [float("nan")], "n_valid": [1]})
+    >>> metrics_json(summary)
+    {'S1': {'datlan_tf': {'jumpstart': {'mean': 2.5, 'std': None, 'n_valid': 1}}}}
     """
 
     def clean(x: float) -> float | None:

@@ -1,4 +1,8 @@
-"""The examples in datlan.plots's docstrings run and give what they show."""
+"""The examples in datlan.plots's docstrings run and give what they show.
+
+A module either has examples, all of which pass, or is listed in NO_EXAMPLES with the reason;
+a listed module that gains an example fails here, so that it is moved out of the list and run.
+"""
 
 import doctest
 import importlib
@@ -8,13 +12,24 @@ import pytest
 
 import datlan.plots as package
 
-# datlan.plots.regions belongs to the GSL part and is tested there
-MODULES = sorted(
-    m.name for m in pkgutil.iter_modules(package.__path__, package.__name__ + ".") if m.name != "datlan.plots.regions"
-)
+NO_EXAMPLES = {
+    # belongs to the GSL part; its pictures are tested in tests/plots/test_region_pictures.py
+    "datlan.plots.regions": "GSL region pictures",
+    # figure builders: a doctest could only show a Figure's repr; tested in tests/plots/test_curves.py
+    "datlan.plots.curves": "figure builder",
+    # figure builder; tested in tests/plots/test_curves.py
+    "datlan.plots.shares": "figure builder",
+    # shared figure settings and the skill palette; tested in tests/plots/test_style.py
+    "datlan.plots.style": "figure settings",
+}
+MODULES = sorted(m.name for m in pkgutil.iter_modules(package.__path__, package.__name__ + "."))
 
 
 @pytest.mark.parametrize("name", MODULES)
 def test_docstring_examples(name):
     result = doctest.testmod(importlib.import_module(name), optionflags=doctest.NORMALIZE_WHITESPACE)
-    assert result.failed == 0
+    if name in NO_EXAMPLES:
+        assert result.attempted == 0, f"{name} has examples now: remove it from NO_EXAMPLES"
+    else:
+        assert result.attempted > 0, f"{name} has no docstring example: add one or list it in NO_EXAMPLES"
+        assert result.failed == 0

@@ -12,4 +12,5 @@ MODULES = ["grl", "schedules", "dann", "knn", "mapping", "fitness", "samples", "
 def test_docstring_examples(name):
     module = importlib.import_module(f"datlan.transfer.{name}")
     result = doctest.testmod(module, optionflags=doctest.ELLIPSIS)
+    assert result.attempted > 0, f"datlan.transfer.{name} has no docstring example"
     assert result.failed == 0
