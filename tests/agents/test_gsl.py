@@ -37,8 +37,15 @@ def test_unknown_keys_are_named():
         GslConfig(n_random_episodes=0)
 
 
-def test_implements_the_agent_protocol():
-    assert isinstance(GSL(), Agent)
+def test_run_seeds_learns_with_the_stream_of_seed_agent_and_env():
+    # the runner's contract, which the stages rely on: seed s learns with make_rng(s, "gsl", env)
+    world = load_world("classic")
+    (record,) = run_seeds(lambda seed: GSL(), world, [3], 12, evaluate=False)
+    agent = GSL()
+    assert isinstance(agent, Agent) and (record.agent, record.env, record.seed) == ("gsl", world.name, 3)
+    curve = agent.learn(world, 12, make_rng(3, "gsl", world.name))
+    np.testing.assert_array_equal(record.curve.steps, curve.steps)
+    np.testing.assert_array_equal(record.curve.returns, curve.returns)
 
 
 def test_learns_classic_and_reruns_identically():

@@ -33,7 +33,10 @@ def test_defaults_equal_conf():
     values = yaml.safe_load((CONF / "agent" / "sarsa.yaml").read_text())
     assert values.pop("name") == "sarsa"
     assert SarsaConfig(**values) == SarsaConfig()
-    assert SarsaConfig(**{**values, "lam": 0.5}) != SarsaConfig()  # a changed default would be caught
+    # the paper's values (section 5): lambda 0.9, learner Fourier order 5, and the Dabney-Barto
+    # step that starts at 1 (docs/method.md, Learners); written here so that a change of both the
+    # default and the YAML file is caught too
+    assert (SarsaConfig().lam, SarsaConfig().order, SarsaConfig().alpha) == (0.9, 5, 1.0)
 
 
 def step(w, e, alpha, phi, a, r, phi_next, a_next, terminal, gamma=0.5, lam=0.5, scale=None):

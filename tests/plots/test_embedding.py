@@ -38,7 +38,9 @@ def test_sign_convention_and_rotation_invariance(seed):
     # negates the projection, and the first axis points along the dominant column (0)
     np.testing.assert_allclose(principal_components(-x, 2), -p, atol=1e-8)
     assert np.corrcoef(p[:, 0], x[:, 0])[0, 1] > 0
-    assert np.allclose(principal_components(x, 2), p)  # same input, same output
+    # the columns are uncorrelated and their variances are the covariance's two largest eigenvalues
+    top = np.linalg.eigvalsh(np.cov(x, rowvar=False))[::-1][:2]
+    np.testing.assert_allclose(np.cov(p, rowvar=False), np.diag(top), rtol=1e-9, atol=1e-9)
 
 
 def test_embedding_figure_panels_and_validation():
