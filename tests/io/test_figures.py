@@ -1,4 +1,5 @@
-"""Figures: PNG and SVG written atomically, byte-identical on rewrite, no version or date."""
+"""Figures: PNG and SVG written atomically, byte-identical on rewrite, no version or date,
+whatever the caller's matplotlib settings."""
 
 import matplotlib
 
@@ -40,12 +41,30 @@ def test_same_figure_same_bytes(tmp_path):
         assert x.read_bytes() == y.read_bytes(), x.name
 
 
-def test_plain_matplotlib_svg_is_not_reproducible(tmp_path):
-    # the reason for the fixed hashsalt: without it, element ids are random
-    fig = _figure()
-    fig.savefig(tmp_path / "a.svg", metadata={"Date": None})
-    fig.savefig(tmp_path / "b.svg", metadata={"Date": None})
-    assert (tmp_path / "a.svg").read_bytes() != (tmp_path / "b.svg").read_bytes()
+def test_caller_settings_neither_change_the_bytes_nor_are_changed(tmp_path):
+    # save_figure fixes the SVG id salt and draws text as paths whatever the caller's rcParams,
+    # and leaves the caller's rcParams as they were
+    reference = [p.read_bytes() for p in save_figure(_figure(), tmp_path / "ref")]
+    with matplotlib.rc_context({"svg.hashsalt": "another salt", "svg.fonttype": "none"}):
+        fig = _figure()
+        written = save_figure(fig, tmp_path / "other")
+        assert matplotlib.rcParams["svg.hashsalt"] == "another salt"
+        assert matplotlib.rcParams["svg.fonttype"] == "none"
+    assert [p.read_bytes() for p in written] == reference
+
+
+def test_svg_text_is_drawn_as_paths(tmp_path):
+    (svg,) = save_figure(_figure(), tmp_path / "f.svg")
+    text = svg.read_text()
+    # no <text> element (matplotlib only keeps the string as a comment beside the glyphs)
+    assert "<text" not in text and "<!-- learning curve -->" in text
+    assert "<use xlink:href=" in text  # the glyphs, drawn from path definitions
+
+
+def test_only_the_targets_are_left(tmp_path):
+    # written atomically: no temporary file stays beside the figures
+    save_figure(_figure(), tmp_path / "fig")
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["fig.png", "fig.svg"]
 
 
 def test_no_version_or_date_in_files(tmp_path):
