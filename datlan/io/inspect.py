@@ -447,7 +447,7 @@ def preview_learning_curves(table: pa.Table, *, confidence: float = CURVE_CONFID
         for agent, rows in sorted(panel.groupby("agent")):
             returns = rows.pivot(index="seed", columns="episode", values="return")  # (B, E)
             band = t_interval(returns.to_numpy(dtype=np.float64), confidence)
-            episodes = returns.columns.to_numpy() + 1
+            episodes = returns.columns.to_numpy()  # the table's own episode numbers (from 1)
             ax.plot(episodes, band.mean, label=f"{agent} ({returns.shape[0]} seeds)")
             ax.fill_between(episodes, band.low, band.high, alpha=0.25, linewidth=0)
         ax.set_title(f"{scenario} {env}")

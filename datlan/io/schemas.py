@@ -278,7 +278,7 @@ register_table(TableSchema("exploration_transitions", 1, "one transition of a ra
 
 register_table(TableSchema("learning_curves", 1, "one learning episode of one agent and seed", (
     _SCENARIO, _ENV, _AGENT, _SEED,
-    Column("episode", "int64", "learning episode index, from 0 (the random exploration episodes included)"),
+    Column("episode", "int64", "learning episode number, from 1 (the random exploration episodes included)"),
     Column("return", "float64", "undiscounted return of the episode"),
     Column("steps", "int64", "primitive steps of the episode"),
     Column("interactions", "int64", "cumulative primitive environment steps up to the end of the episode, sample queries included"),

@@ -18,6 +18,7 @@ from datlan.io.inspect import (
     mcap_summary,
     model_summary,
     parquet_summary,
+    preview_learning_curves,
     render_png,
     summarize,
 )
@@ -30,9 +31,10 @@ from datlan.io.parquet import write_table
 @pytest.fixture
 def artifacts(tmp_path):
     """One small artifact of every kind, with numbers a reader can check by hand."""
-    # learning curves: 2 agents x 2 seeds x 3 episodes, return = 1000 - steps
-    rows = [("S1", "env2", agent, seed, e, 10 * (e + 1) + seed + (0 if agent == "gsl" else 5))
-            for agent in ("gsl", "sarsa") for seed in (0, 1) for e in range(3)]
+    # learning curves: 2 agents x 2 seeds x episodes 1-3 (1-based, as the learning stages write
+    # them), return = 1000 - steps
+    rows = [("S1", "env2", agent, seed, e, 10 * e + seed + (0 if agent == "gsl" else 5))
+            for agent in ("gsl", "sarsa") for seed in (0, 1) for e in range(1, 4)]
     curves = {"scenario": [r[0] for r in rows], "env": [r[1] for r in rows], "agent": [r[2] for r in rows],
               "seed": [r[3] for r in rows], "episode": [r[4] for r in rows],
               "return": [1000.0 - r[5] for r in rows], "steps": [r[5] for r in rows],
@@ -81,7 +83,7 @@ def test_parquet_summary_numbers(artifacts):
     assert (s["schema"], s["version"], s["check"], s["rows"]) == ("learning_curves", 1, "ok", 12)
     assert s["metadata"] == {"profile": "smoke"}
     steps = next(c for c in s["columns"] if c["name"] == "steps")
-    # steps = 10 (e+1) + seed (+5 for sarsa): min 10, max 36, mean 20 + 0.5 + 2.5
+    # steps = 10 e + seed (+5 for sarsa), e = 1..3: min 10, max 36, mean 20 + 0.5 + 2.5
     assert (steps["min"], steps["max"], steps["mean"]) == (10, 36, 23.0)
     agent = next(c for c in s["columns"] if c["name"] == "agent")
     assert agent["distinct"] == 2 and agent["top"] == {"gsl": 6, "sarsa": 6}
@@ -174,6 +176,18 @@ def test_render_png(artifacts, tmp_path, name):
     # deterministic, like every other artifact
     again = render_png(artifacts / name, tmp_path / "out" / "again.png")
     assert out.read_bytes() == again.read_bytes()
+
+
+def test_learning_curve_preview_plots_the_table_episodes(artifacts):
+    # x is the episode column as stored (1-based), y the mean return over the seeds
+    table = pq.read_table(artifacts / "curves.parquet")
+    figure = preview_learning_curves(table)
+    lines = {line.get_label(): line for line in figure.axes[0].get_lines()}
+    assert sorted(lines) == ["gsl (2 seeds)", "sarsa (2 seeds)"]
+    gsl = lines["gsl (2 seeds)"]
+    assert gsl.get_xdata().tolist() == [1, 2, 3]
+    # return = 1000 - (10 e + seed): mean over seeds 0 and 1 is 1000 - 10 e - 0.5
+    assert gsl.get_ydata().tolist() == [989.5, 979.5, 969.5]
 
 
 def test_render_png_refuses_other_kinds(artifacts, tmp_path):
