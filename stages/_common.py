@@ -104,7 +104,7 @@ EXPLORER = "explore"
 # conf/paths/); stage modules import them from here so that reading another stage's output does
 # not import that stage's libraries.
 TRANSITIONS = "transitions.parquet"   # explore: every random transition
-TRAJECTORIES = "trajectories.mcap"    # explore: one message per random episode
+TRAJECTORIES = "trajectories.mcap"    # explore: one message per random step
 SKILL_IDS = "skill_ids.parquet"       # extract_skills: the region of every graph node
 SAMPLES = "samples.parquet"           # export_samples: source and target samples x
 PREDICTIONS = "predictions.parquet"   # train_dann: skill probabilities and embeddings
@@ -113,7 +113,7 @@ KEPT = "kept.parquet"                 # filter_knn: kept target samples and the 
 METRICS = "metrics.parquet"           # compute_metrics: the metrics of docs/method.md per agent and seed
 CURVES = "curves.parquet"             # learning stages: one row per agent, seed and episode
 EVALUATION = "evaluation.parquet"     # learning stages: one row per greedy evaluation episode
-EVALUATION_LOG = "evaluation.mcap"    # learning stages: replayable evaluation trajectories
+EVALUATION_LOG = "evaluation.mcap"    # learning stages: replayable evaluation trajectories, one message per step
 OUTCOMES = "outcomes.parquet"         # learning stages: whether each learning episode ended in success
 
 
@@ -655,22 +655,25 @@ def write_records(out: Path, records: Sequence[LearningRecord], scenario: str | 
     metadata : dict
         Stored with every file (profile, env, seeds).
     replay_seeds : collection of int
-        Seeds whose evaluation trajectories go to the MCAP replay log.
+        Seeds whose evaluation trajectories go to the MCAP replay log: one ``evaluation_step``
+        message per step on topic ``/evaluation/<scenario>/<agent>/seed_<seed>``, or
+        ``/evaluation/<env>/<agent>/seed_<seed>`` when ``scenario`` is None; the episodes
+        (evaluation starts) one after the other, one second per step.
     """
     from datlan.agents.runner import learning_table, outcome_table
     from datlan.io import McapWriter, write_table
+    from datlan.io.mcap import topic, trajectory_steps
 
     write_table(out / CURVES, learning_table(records, scenario), "learning_curves", metadata=metadata)
     write_table(out / EVALUATION, evaluation_table(records, scenario), "evaluation_episodes", metadata=metadata)
     write_table(out / OUTCOMES, outcome_table(records, scenario), "episode_outcomes", metadata=metadata)
     with McapWriter(out / EVALUATION_LOG, metadata=metadata) as log:
         for rec in (r for r in records if r.seed in replay_seeds):
+            channel = topic("evaluation", scenario or rec.env, rec.agent, f"seed_{rec.seed}")
+            run = {"scenario": scenario, "env": rec.env, "agent": rec.agent, "seed": rec.seed}
             for start, trajectory in enumerate(rec.evaluation.trajectories):
-                log.write(f"/evaluation/{rec.agent}/seed_{rec.seed}", "evaluation_episode", {
-                    "scenario": scenario, "env": rec.env, "agent": rec.agent, "seed": rec.seed, "start": start,
-                    "states": trajectory.states, "actions": trajectory.actions, "rewards": trajectory.rewards,
-                    "return": trajectory.ret, "steps": trajectory.steps,
-                }, index=start)
+                for step in trajectory_steps(trajectory.states, trajectory.actions, trajectory.rewards, trajectory.done):
+                    log.write(channel, "evaluation_step", run | {"start": start} | step)
 
 
 def _require(needs: Needs, cfg: ExperimentConfig, stage: str) -> None:

@@ -11,7 +11,8 @@ Reads
     conf/env/<env>.yaml, the number of random episodes (conf/agent/gsl.yaml).
 Writes ``<paths.explore>/<env>/``
     ``transitions.parquet`` (schema ``exploration_transitions``, every seed),
-    ``trajectories.mcap`` (one ``exploration_episode`` message per episode, topic per seed).
+    ``trajectories.mcap`` (one ``exploration_step`` message per transition, on topic
+    ``/explore/<env>/seed_<seed>``, the episodes one after the other, one second per step).
 """
 
 from __future__ import annotations
@@ -21,12 +22,12 @@ import numpy as np
 from datlan.agents.runner import Transitions, explore
 from datlan.envs import make_env
 from datlan.io import write_table
-from datlan.io.mcap import McapWriter
+from datlan.io.mcap import McapWriter, topic
 from datlan.rng import make_rng
 from stages._common import EXPLORER, TRAJECTORIES, TRANSITIONS, Stage, stage_main
 from stages._parallel import map_seeds
 
-__all__ = ["run", "main", "explore_seed", "transitions_table", "episode_messages"]
+__all__ = ["run", "main", "explore_seed", "transitions_table", "step_messages"]
 
 
 def transitions_table(runs: list[Transitions]) -> dict[str, np.ndarray | list]:
@@ -43,19 +44,19 @@ def transitions_table(runs: list[Transitions]) -> dict[str, np.ndarray | list]:
     }
 
 
-def episode_messages(run: Transitions):
-    """``exploration_episode`` messages of one seed's run: ``(episode, message)`` pairs."""
-    bounds = np.flatnonzero(np.diff(run.episode)) + 1
-    for rows in np.split(np.arange(len(run)), bounds) if len(run) else []:
-        first = rows[0]
-        states = np.vstack([run.state[rows], run.next_state[rows[-1]]])  # (T + 1, d)
-        yield int(run.episode[first]), {
-            "seed": int(run.seed[first]),
-            "episode": int(run.episode[first]),
-            "states": states,
-            "actions": run.action[rows],
-            "rewards": run.reward[rows],
-            "terminated": bool(run.done[rows[-1]]),
+def step_messages(run: Transitions):
+    """``exploration_step`` messages of one seed's run, one per transition in order (the
+    rows of ``exploration_transitions``)."""
+    for i in range(len(run)):
+        yield {
+            "seed": int(run.seed[i]),
+            "episode": int(run.episode[i]),
+            "t": int(run.t[i]),
+            "state": run.state[i],
+            "action": int(run.action[i]),
+            "reward": float(run.reward[i]),
+            "next_state": run.next_state[i],
+            "done": bool(run.done[i]),
         }
 
 
@@ -76,8 +77,9 @@ def run(stage: Stage) -> None:
         write_table(out / TRANSITIONS, transitions_table(runs), "exploration_transitions", metadata=metadata)
         with McapWriter(out / TRAJECTORIES, metadata=metadata) as log:
             for transitions in runs:
-                for episode, message in episode_messages(transitions):
-                    log.write(f"/explore/seed_{int(transitions.seed[0])}", "exploration_episode", message, index=episode)
+                channel = topic("explore", env.name, f"seed_{int(transitions.seed[0])}")
+                for message in step_messages(transitions):  # index: the step counted over the episodes
+                    log.write(channel, "exploration_step", message)
 
 
 main = stage_main("explore", run, needs="env", reads=("agents.gsl",))

@@ -7,7 +7,8 @@ Reads
 Writes ``<paths.dann>/<scenario>/``
     ``predictions.parquet`` (schema ``dann_predictions``: skill probabilities and embedding of
     every source and target sample), ``model_seed_<seed>.safetensors`` (weights and the config
-    that rebuilds them), ``training.mcap`` (one ``dann_epoch`` message per checkpoint).
+    that rebuilds them), ``training.mcap`` (one ``dann_epoch`` message per checkpoint, on topic
+    ``/dann/<scenario>/seed_<seed>``, one second per checkpoint).
 """
 
 from __future__ import annotations
@@ -16,7 +17,7 @@ import numpy as np
 import pandas as pd
 
 from datlan.io import read_frame, read_metadata, save_model, write_table
-from datlan.io.mcap import McapWriter
+from datlan.io.mcap import McapWriter, topic
 from datlan.transfer.dann import DANN
 from stages._common import PREDICTIONS, SAMPLES, TRAINING, Stage, domain_arrays, seed_file, stage_main
 from stages._parallel import map_seeds
@@ -46,7 +47,7 @@ def checkpoint_messages(seed: int, history: dict[str, np.ndarray]) -> list[dict]
         "seed": seed, "epoch": k, "step": int(history["step"][k]), "progress": history["progress"][k],
         "grl_lambda": history["lam"][k], "learning_rate": history["lr"][k],
         "skill_loss": history["label_loss"][k], "domain_loss": history["domain_loss"][k],
-        "validation_accuracy": None if np.isnan(history["source_val_accuracy"][k]) else history["source_val_accuracy"][k],
+        "validation_accuracy": None if np.isnan(history["source_val_accuracy"][k]) else history["source_val_accuracy"][k],  # None: absent
         "domain_accuracy": history["domain_accuracy"][k],
     } for k in range(len(history["step"]))]
 
@@ -82,7 +83,7 @@ def run(stage: Stage) -> None:
             for seed, (weights, config, messages, frames) in zip(stage.seeds, trained):
                 save_model(out / seed_file("model", seed), weights, metadata=config)
                 for k, message in enumerate(messages):
-                    log.write(f"/dann/seed_{seed}", "dann_epoch", message, index=k)
+                    log.write(topic("dann", name, f"seed_{seed}"), "dann_epoch", message, index=k)
                 tables.extend(frames)
         write_table(out / PREDICTIONS, pd.concat(tables, ignore_index=True), "dann_predictions", metadata=metadata)
 

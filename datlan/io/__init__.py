@@ -7,7 +7,7 @@ module                 what it holds
 :mod:`.errors`         missing / corrupt / schema errors naming file and stage
 :mod:`.schemas`        registered table and message schemas, one type vocabulary
 :mod:`.parquet`        tables of record, checked on write and on read
-:mod:`.mcap`           replayable logs, one JSON message per episode or epoch
+:mod:`.mcap`           replayable logs, one JSON message per step or DANN checkpoint
 :mod:`.graphs`         node-link JSON graphs
 :mod:`.models`         safetensors models (pickle refused)
 :mod:`.jsonfile`       canonical JSON (``reports/metrics.json``)

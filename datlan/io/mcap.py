@@ -1,22 +1,30 @@
-"""MCAP logs a person replays or opens in Foxglove: one JSON message per episode or epoch.
+"""MCAP logs a person replays or opens in Foxglove: one JSON message per step or checkpoint.
 
 Each channel (topic) carries one registered :class:`~datlan.io.schemas.MessageSchema`, stored in
-the file as a JSON schema (``jsonschema`` encoding, messages ``json``), so any MCAP reader can
-decode and check the messages. Time is synthetic: a message's ``log_time`` is its ``index`` on
-its topic (the episode or epoch number) times :attr:`McapFormat.tick_ns`, from 0. Nothing in
-the file comes from the clock, the host or package versions, so the same messages always give
-the same bytes.
+the file as a JSON schema (``jsonschema`` encoding, messages ``json``) that Foxglove's parser
+reads: typed scalar fields and arrays of scalars, no null unions, no arrays of arrays. An
+episode is logged as one message per step (:func:`trajectory_steps`; :func:`episodes` puts it
+back together), so a viewer's timeline and plot panels show it step by step.
+
+Time is synthetic: a message's ``log_time`` is its ``index`` on its topic times
+:attr:`McapFormat.tick_ns` (one second), from 0, and by default the index counts the topic's
+messages. On a topic the episodes follow one another: step ``t`` of the second episode of a
+topic whose first episode had 12 steps is at ``12 + t`` seconds. Nothing in the file comes from
+the clock, the host or package versions, so the same messages always give the same bytes.
 
 Messages are mappings of field name to value; numpy arrays and scalars are accepted and
-checked against the schema (dimension, dtype kind, finiteness). :func:`read_mcap` gives them
-back with list fields as numpy arrays (``list<list<float64>>`` -> ``(T, d)`` float64).
+checked against the schema (dimension, dtype kind, finiteness). A nullable field (``T?``) is
+left out of the JSON when its value is None. :func:`read_mcap` gives the messages back with
+list fields as numpy arrays and absent fields as None.
 """
 
 from __future__ import annotations
 
 import contextlib
+import functools
 import io
 import json
+import math
 import os
 from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass, field
@@ -44,6 +52,9 @@ __all__ = [
     "mcap_info",
     "encode_message",
     "decode_message",
+    "topic",
+    "trajectory_steps",
+    "episodes",
 ]
 
 _METADATA_NAME = "datlan"
@@ -54,7 +65,8 @@ class McapFormat:
     """Writer settings, fixed so that the bytes depend on the messages only.
 
     ``tick_ns`` is the synthetic time between consecutive messages of a topic: one second, so
-    that viewers show episode ``i`` at ``t = i s``.
+    that a viewer shows message ``i`` of a topic (its ``i``-th step, or DANN checkpoint
+    ``i``) at ``t = i s`` and a plot's time axis reads as the step count.
     """
 
     tick_ns: int = 1_000_000_000
@@ -78,11 +90,12 @@ class LogMessage(NamedTuple):
     schema : str
         Registered message schema name.
     index : int
-        Episode or epoch number (``log_time // tick_ns``).
+        Position on its topic: the step counted over the topic's episodes, or the checkpoint
+        number (``log_time // tick_ns``).
     log_time : int
         Synthetic nanoseconds.
     data : dict
-        Field name -> value; list fields as numpy arrays.
+        Field name -> value; list fields as numpy arrays, absent nullable fields as None.
     """
 
     topic: str
@@ -104,14 +117,10 @@ _KINDS = {"float64": "fiu", "int64": "iu", "bool": "b", "string": "U"}
 _DTYPES = {"float64": np.float64, "int64": np.int64, "bool": np.bool_, "string": np.str_}
 
 
-def _encode_value(value: Any, type_string: str, where: str) -> Any:
-    nullable = type_string.endswith("?")
-    base = type_string.removesuffix("?")
+def _encode_value(value: Any, base: str, depth: int, leaf: str, where: str, name: str) -> Any:
+    """``value`` checked against type ``base`` (``depth`` list levels around ``leaf``), as JSON."""
     if value is None:
-        if nullable:
-            return None
-        raise SchemaError(where, "is null but the schema does not allow nulls")
-    depth, leaf = _depth(base)
+        raise SchemaError(f"{where} field {name!r}", "is null but the schema does not allow nulls")
     if depth == 0:
         if isinstance(value, np.generic):
             value = value.item()
@@ -121,31 +130,31 @@ def _encode_value(value: Any, type_string: str, where: str) -> Any:
             return value
         if leaf == "int64" and isinstance(value, int) and not isinstance(value, bool):
             if not -(2**63) <= value < 2**63:
-                raise SchemaError(where, f"{value} does not fit int64")
+                raise SchemaError(f"{where} field {name!r}", f"{value} does not fit int64")
             return value
         if leaf == "float64" and isinstance(value, (int, float)) and not isinstance(value, bool):
             value = float(value)
-            if not np.isfinite(value):
-                raise SchemaError(where, f"must be finite, got {value}")
+            if not math.isfinite(value):
+                raise SchemaError(f"{where} field {name!r}", f"must be finite, got {value}")
             return value
-        raise SchemaError(where, f"should be {base}, found {type(value).__name__} {value!r}")
+        raise SchemaError(f"{where} field {name!r}", f"should be {base}, found {type(value).__name__} {value!r}")
     try:
         array = np.asarray(value)
     except ValueError as exc:  # ragged nesting
-        raise SchemaError(where, f"should be a rectangular {base}: {exc}") from exc
+        raise SchemaError(f"{where} field {name!r}", f"should be a rectangular {base}: {exc}") from exc
     if array.size == 0:
         return [] if array.ndim <= depth else array.tolist()
     if array.ndim != depth:
-        raise SchemaError(where, f"should be {base} ({depth}-D), found a {array.ndim}-D array of shape {array.shape}")
+        raise SchemaError(f"{where} field {name!r}", f"should be {base} ({depth}-D), found a {array.ndim}-D array of shape {array.shape}")
     if array.dtype.kind not in _KINDS[leaf]:
-        raise SchemaError(where, f"should be {base}, found dtype {array.dtype}")
+        raise SchemaError(f"{where} field {name!r}", f"should be {base}, found dtype {array.dtype}")
     if leaf == "float64":
         array = array.astype(np.float64)
         if not np.isfinite(array).all():
-            raise SchemaError(where, "must be finite (found nan or inf)")
+            raise SchemaError(f"{where} field {name!r}", "must be finite (found nan or inf)")
     elif leaf == "int64":
         if array.dtype.kind == "u" and array.max() >= 2**63:
-            raise SchemaError(where, "values do not fit int64")
+            raise SchemaError(f"{where} field {name!r}", "values do not fit int64")
         array = array.astype(np.int64)
     return array.tolist()
 
@@ -158,7 +167,8 @@ def encode_message(schema: str | MessageSchema, message: Mapping[str, Any], *, w
     schema : str or MessageSchema
         Registered message schema.
     message : mapping
-        Every field of the schema, no other; numpy values allowed.
+        Every field of the schema, no other; numpy values allowed. A nullable field may be
+        None or missing: it is then left out of the JSON.
     where : str
         Prefix of error messages (file, topic, index).
 
@@ -173,17 +183,27 @@ def encode_message(schema: str | MessageSchema, message: Mapping[str, Any], *, w
         A field is missing or extra, or a value does not fit its type.
     """
     spec = message_schema(schema)
-    missing = [n for n in spec.names if n not in message]
-    extra = [n for n in message if n not in spec.names]
+    names, required, fields = _fields(spec)
+    missing = [n for n in required if n not in message]
+    extra = [n for n in message if n not in names]
     if missing or extra:
         raise SchemaError(where, f"fields do not match message schema {spec.name!r}: missing {missing}, unexpected {extra}")
-    doc = {c.name: _encode_value(message[c.name], c.type, f"{where} field {c.name!r}") for c in spec.columns}
+    doc = {name: _encode_value(message[name], base, depth, leaf, where, name)
+           for name, base, depth, leaf, nullable in fields if not (nullable and message.get(name) is None)}
     return json.dumps(doc, sort_keys=True, separators=(",", ":"), allow_nan=False).encode()
+
+
+@functools.lru_cache(maxsize=None)
+def _fields(spec: MessageSchema) -> tuple[frozenset[str], tuple[str, ...], tuple[tuple[str, str, int, str, bool], ...]]:
+    """A schema's field names, required names and ``(name, base type, depth, leaf, nullable)``
+    of each field, computed once per schema (the writer encodes one message per step)."""
+    fields = tuple((c.name, c.type.removesuffix("?"), *_depth(c.type.removesuffix("?")), c.nullable) for c in spec.columns)
+    return frozenset(spec.names), spec.required, fields
 
 
 def _decode_value(value: Any, type_string: str) -> Any:
     depth, leaf = _depth(type_string.removesuffix("?"))
-    if value is None or depth == 0:
+    if depth == 0:
         return value
     array = np.asarray(value, dtype=_DTYPES[leaf])
     if array.ndim < depth:  # an empty list at some level
@@ -192,10 +212,108 @@ def _decode_value(value: Any, type_string: str) -> Any:
 
 
 def decode_message(schema: str | MessageSchema, data: bytes) -> dict[str, Any]:
-    """The message encoded by :func:`encode_message`, list fields as numpy arrays."""
+    """The message encoded by :func:`encode_message`, list fields as numpy arrays.
+
+    An absent nullable field comes back as None; an absent required field or an unknown one is
+    an error (``KeyError`` / ``ValueError``), as for a file that does not match its schema.
+    """
     spec = message_schema(schema)
     doc = json.loads(data)
-    return {c.name: _decode_value(doc[c.name], c.type) for c in spec.columns}
+    if not isinstance(doc, dict):
+        raise ValueError(f"message is a JSON {type(doc).__name__}, not an object")
+    extra = sorted(set(doc) - set(spec.names))
+    if extra:
+        raise ValueError(f"fields {extra} are not in message schema {spec.name!r}")
+    return {c.name: None if c.nullable and doc.get(c.name) is None else _decode_value(doc[c.name], c.type)
+            for c in spec.columns}
+
+
+def topic(*parts: str | int) -> str:
+    """The topic ``/part/part/...``; each part is a non-empty name without ``/``.
+
+    >>> topic("evaluation", "S1", "gsl", "seed_0")
+    '/evaluation/S1/gsl/seed_0'
+    """
+    names = [str(part) for part in parts]
+    bad = [n for n in names if not n or "/" in n]
+    if not names or bad:
+        raise ValueError(f"topic parts must be non-empty names without '/', got {names!r}")
+    return "/" + "/".join(names)
+
+
+def trajectory_steps(states: Any, actions: Any, rewards: Any, terminated: bool) -> list[dict[str, Any]]:
+    """The per-step fields of one episode, for one message per step.
+
+    Parameters
+    ----------
+    states : (T + 1, d) array
+        Visited states, the last one after the final action.
+    actions, rewards : (T,) arrays
+    terminated : bool
+        The episode ended in a terminal state (not the step cap): ``done`` of its last step.
+
+    Returns
+    -------
+    list of dict
+        ``T`` mappings with ``t``, ``state``, ``action``, ``reward``, ``next_state``,
+        ``return_so_far`` (the running sum of the rewards) and ``done``. An episode of no step
+        gives no message.
+    """
+    states = np.asarray(states, dtype=np.float64)
+    actions, rewards = np.asarray(actions), np.asarray(rewards, dtype=np.float64)
+    n = len(actions)
+    if states.ndim != 2 or len(states) != n + 1 or len(rewards) != n:
+        raise ValueError(f"an episode needs states (T+1, d), actions (T,), rewards (T,); got shapes "
+                         f"{states.shape}, {actions.shape}, {rewards.shape}")
+    so_far = np.cumsum(rewards)
+    return [{"t": t, "state": states[t], "action": int(actions[t]), "reward": float(rewards[t]),
+             "next_state": states[t + 1], "return_so_far": float(so_far[t]), "done": bool(terminated and t == n - 1)}
+            for t in range(n)]
+
+
+def episodes(messages: Iterable[LogMessage], key: str) -> list[dict[str, Any]]:
+    """Reassemble per-step messages into episodes: the inverse of :func:`trajectory_steps`.
+
+    On each topic, consecutive messages with the same ``key`` field (``"episode"`` for
+    exploration, ``"start"`` for evaluation) and ``t`` counting from 0 make one episode. Topics
+    may interleave (as in log-time order); each topic's messages must keep their order.
+
+    Returns
+    -------
+    list of dict
+        Topic by topic (in order of first appearance), each topic's episodes in order:
+        ``topic``, the ``key`` value, ``states`` (T + 1, d), ``actions`` (T,) int64, ``rewards``
+        (T,) float64, ``terminated`` (``done`` of the last step) and ``fields``, the first
+        step's other scalar fields (seed, agent, ...).
+    """
+    open_steps: dict[str, list[LogMessage]] = {}
+    done: dict[str, list[dict[str, Any]]] = {}
+
+    def close(steps: list[LogMessage]) -> dict[str, Any]:
+        first, last = steps[0].data, steps[-1].data
+        scalar = {k: v for k, v in first.items() if not isinstance(v, np.ndarray)
+                  and k not in ("t", "action", "reward", "return_so_far", "done")}
+        return {
+            "topic": steps[0].topic, key: first[key],
+            "states": np.vstack([m.data["state"] for m in steps] + [last["next_state"]]),
+            "actions": np.array([m.data["action"] for m in steps], dtype=np.int64),
+            "rewards": np.array([m.data["reward"] for m in steps], dtype=np.float64),
+            "terminated": bool(last["done"]), "fields": scalar,
+        }
+
+    for message in messages:
+        steps = open_steps.setdefault(message.topic, [])
+        done.setdefault(message.topic, [])
+        if steps and (message.data[key] != steps[0].data[key] or message.data["t"] != steps[-1].data["t"] + 1):
+            done[message.topic].append(close(steps))
+            steps.clear()
+        if not steps and message.data["t"] != 0:
+            raise ValueError(f"topic {message.topic!r}: {key} {message.data[key]} does not start at t = 0")
+        steps.append(message)
+    for name, steps in open_steps.items():
+        if steps:
+            done[name].append(close(steps))
+    return [episode for name in done for episode in done[name]]
 
 
 class McapWriter:
@@ -216,11 +334,12 @@ class McapWriter:
     >>> import tempfile, pathlib
     >>> out = pathlib.Path(tempfile.mkdtemp()) / "explore.mcap"
     >>> with McapWriter(out, metadata={"env": "env1"}) as log:
-    ...     log.write("/explore/seed_0", "exploration_episode", {"seed": 0, "episode": 0,
-    ...               "states": [[0.0, 0.0], [0.0, 1.0]], "actions": [3], "rewards": [-1.0],
-    ...               "terminated": False})
-    >>> [m.data["actions"].tolist() for m in read_mcap(out)]
-    [[3]]
+    ...     for t, action in enumerate([3, 1]):
+    ...         log.write("/explore/env1/seed_0", "exploration_step", {"seed": 0, "episode": 0,
+    ...                   "t": t, "state": [0.0, t], "action": action, "reward": -1.0,
+    ...                   "next_state": [0.0, t + 1.0], "done": False})
+    >>> [(m.index, m.log_time, m.data["action"]) for m in read_mcap(out)]
+    [(0, 0, 3), (1, 1000000000, 1)]
     """
 
     def __init__(self, path: str | os.PathLike, *, metadata: Mapping[str, Any] | None = None, fmt: McapFormat = _FORMAT):
@@ -285,14 +404,16 @@ class McapWriter:
         Parameters
         ----------
         topic : str
-            Channel, e.g. ``"/explore/seed_3"``; all its messages share one schema.
+            Channel, e.g. ``"/explore/env1/seed_3"`` (:func:`topic`); all its messages share
+            one schema.
         schema : str or MessageSchema
             Registered message schema of the topic.
         message : mapping
             The fields (see :func:`encode_message`).
         index : int, optional
-            Episode or epoch number giving the synthetic time; by default one more than the
-            topic's previous message (0 for the first).
+            Position giving the synthetic time (``index x tick_ns``); by default one more than
+            the topic's previous message (0 for the first), so steps and episodes follow each
+            other one tick apart.
         """
         if self._writer is None or self._stack is None:
             raise RuntimeError("McapWriter.write outside its `with` block")
@@ -400,7 +521,8 @@ def read_mcap(
     try:
         with open(path, "rb") as f:
             # the linear reader checks every chunk's CRC and the data section's CRC
-            for schema, channel, message in NonSeekingReader(f, validate_crcs=True).iter_messages():
+            # file order (each topic's messages as written), without loading the file to sort it
+            for schema, channel, message in NonSeekingReader(f, validate_crcs=True).iter_messages(log_time_order=False):
                 if wanted is not None and channel.topic not in wanted:
                     continue
                 if channel.id not in names:

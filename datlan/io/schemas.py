@@ -11,8 +11,14 @@ type string         arrow type              JSON schema
 ``string``          ``string``              ``{"type": "string"}``
 ``bool``            ``bool``                ``{"type": "boolean"}``
 ``list<T>``         ``list<T>``             ``{"type": "array", "items": T}``
-``T?``              nullable ``T``          ``{"type": [T, "null"]}``
+``T?``              nullable ``T``          ``T``, the field optional (absent when null)
 ==================  ======================  ==============================================
+
+Message schemas keep to what Foxglove's JSON-schema parser reads (docs/artifacts.md, "MCAP
+conventions"): an object of typed properties, each a scalar or an array of scalars. So a
+message field is never a nullable union (``T?`` leaves the field out of ``required`` and the
+writer omits it when null) and never an array of arrays (``list<list<T>>`` is refused when a
+:class:`MessageSchema` is defined: log one message per step instead).
 
 Adding an artifact kind is one call::
 
@@ -116,10 +122,12 @@ class Column:
 
     @property
     def json_schema(self) -> dict[str, Any]:
-        """The JSON schema of the field, with its doc as ``description``."""
+        """The JSON schema of the field's values, with its doc as ``description``.
+
+        A nullable column has its base type here (no ``null`` union): in a message, null is
+        spelled by leaving the field out (:attr:`MessageSchema.json_schema` does not require it).
+        """
         schema = dict(_parse(self.type.removesuffix("?"))[1])
-        if self.nullable:
-            schema["type"] = [schema["type"], "null"]
         schema["description"] = self.doc
         return schema
 
@@ -187,8 +195,25 @@ class MessageSchema(_RecordSchema):
     doc : str
         What one message is.
     columns : tuple of Column
-        The message's fields, all required.
+        The message's fields: scalars or lists of scalars (no ``list<list<T>>``); all required
+        but the nullable ones (``T?``), which are absent from a message when null.
     """
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        for c in self.columns:
+            outer = _LIST.match(c.type.removesuffix("?"))
+            if outer and _LIST.match(outer.group(1)):
+                raise ValueError(
+                    f"message schema {self.name!r} field {c.name!r}: type {c.type!r} is an array of arrays, "
+                    "which Foxglove's JSON-schema parser cannot read; log one message per step "
+                    "(a list<float64> state each) or one flat list per dimension"
+                )
+
+    @property
+    def required(self) -> tuple[str, ...]:
+        """The fields every message holds (the non-nullable ones)."""
+        return tuple(c.name for c in self.columns if not c.nullable)
 
     @property
     def mcap_name(self) -> str:
@@ -205,7 +230,7 @@ class MessageSchema(_RecordSchema):
             "version": self.version,
             "type": "object",
             "properties": {c.name: c.json_schema for c in self.columns},
-            "required": list(self.names),
+            "required": list(self.required),
             "additionalProperties": False,
         }
 
@@ -341,27 +366,37 @@ register_table(TableSchema("metrics", 1, "one Taylor & Stone metric value (docs/
 )))
 
 # --- the pipeline's log messages ----------------------------------------------------------
+# One message per step (exploration, evaluation) or per checkpoint (DANN), so that each field
+# is a scalar or a (d,) state and Foxglove's plot panel draws it against the step (see
+# datlan/io/mcap.py for the log time).
 
-register_message(MessageSchema("exploration_episode", 1, "one random exploration episode", (
+_STATE = Column("state", "list<float64>", "(d,) full state before the action")
+_NEXT_STATE = Column("next_state", "list<float64>", "(d,) full state after the action")
+_T = Column("t", "int64", "step within the episode, from 0")
+
+register_message(MessageSchema("exploration_step", 1, "one step of a random exploration episode (a row of exploration_transitions)", (
     _SEED,
     Column("episode", "int64", "exploration episode index, from 0"),
-    Column("states", "list<list<float64>>", "(T+1, d) visited full states, the last one after the final action"),
-    Column("actions", "list<int64>", "(T,) primitive actions"),
-    Column("rewards", "list<float64>", "(T,) rewards"),
-    Column("terminated", "bool", "the episode ended in a terminal state (not the step cap)"),
+    _T, _STATE,
+    Column("action", "int64", "primitive action index"),
+    Column("reward", "float64", "reward of the step"),
+    _NEXT_STATE,
+    Column("done", "bool", "the episode ended at this step (goal, death or victory; not the step cap)"),
 )))
 
-register_message(MessageSchema("evaluation_episode", 1, "one greedy evaluation episode after learning", (
-    _SCENARIO, _ENV, _AGENT, _SEED,
-    Column("start", "int64", "index of the start state in the fixed evaluation start set"),
-    Column("states", "list<list<float64>>", "(T+1, d) visited full states"),
-    Column("actions", "list<int64>", "(T,) primitive actions taken (options expanded)"),
-    Column("rewards", "list<float64>", "(T,) rewards"),
-    Column("return", "float64", "undiscounted return"),
-    Column("steps", "int64", "primitive steps T"),
+register_message(MessageSchema("evaluation_step", 1, "one step of a greedy evaluation episode after learning", (
+    Column("scenario", "string?", "scenario id S1..S7; absent for runs shared by scenarios (source learning, baselines)"),
+    _ENV, _AGENT, _SEED,
+    Column("start", "int64", "index of the start state in the fixed evaluation start set: one episode per start"),
+    _T, _STATE,
+    Column("action", "int64", "primitive action taken (options expanded)"),
+    Column("reward", "float64", "reward of the step (no reward noise)"),
+    _NEXT_STATE,
+    Column("return_so_far", "float64", "undiscounted return of the episode up to and including this step"),
+    Column("done", "bool", "the episode ended in a terminal state at this step (goal, death or victory; not the step cap)"),
 )))
 
-register_message(MessageSchema("dann_epoch", 1, "one DANN training checkpoint (every eval_every steps)", (
+register_message(MessageSchema("dann_epoch", 2, "one DANN training checkpoint (every eval_every steps)", (
     _SEED,
     Column("epoch", "int64", "checkpoint index, from 0"),
     Column("step", "int64", "SGD steps done at the checkpoint"),
@@ -370,6 +405,6 @@ register_message(MessageSchema("dann_epoch", 1, "one DANN training checkpoint (e
     Column("learning_rate", "float64", "learning rate mu_p"),
     Column("skill_loss", "float64", "mean skill-predictor cross-entropy on source batches"),
     Column("domain_loss", "float64", "mean domain-classifier cross-entropy"),
-    Column("validation_accuracy", "float64?", "skill accuracy on held-out source samples; null without a validation split"),
+    Column("validation_accuracy", "float64?", "skill accuracy on held-out source samples; absent without a validation split"),
     Column("domain_accuracy", "float64", "domain-classifier accuracy"),
 )))

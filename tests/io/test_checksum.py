@@ -36,9 +36,9 @@ def _safetensors(path):
 def _mcap(path):
     with McapWriter(path, metadata={"env": "env1"}) as log:
         for episode in range(3):
-            log.write("/explore/seed_0", "exploration_episode", {
-                "seed": 0, "episode": episode, "states": [[0.0, 0.0], [0.0, 1.0]], "actions": [3],
-                "rewards": [-1.0], "terminated": False}, index=episode)
+            log.write("/explore/env1/seed_0", "exploration_step", {
+                "seed": 0, "episode": episode, "t": 0, "state": [0.0, 0.0], "action": 3, "reward": -1.0,
+                "next_state": [0.0, 1.0], "done": False})
     return lambda p: list(read_mcap(p, producer="explore@env1"))
 
 

@@ -14,41 +14,40 @@ from datlan.io.mcap import (
     McapWriter,
     decode_message,
     encode_message,
+    episodes,
     mcap_info,
     read_mcap,
+    topic,
+    trajectory_steps,
     write_mcap,
 )
 from datlan.io.schemas import MESSAGE_SCHEMAS, message_schema
 
 
-def _episode(seed, episode, n_steps, rng):
-    return {
-        "seed": seed,
-        "episode": episode,
-        "states": rng.integers(0, 20, size=(n_steps + 1, 2)).astype(float),  # (T+1, d)
-        "actions": rng.integers(0, 4, size=n_steps),  # (T,)
-        "rewards": -np.ones(n_steps),  # (T,)
-        "terminated": bool(episode % 2),
-    }
+def _steps(seed, episode, n_steps, rng):
+    """The exploration_step messages of one random episode of ``n_steps`` steps."""
+    states = rng.integers(0, 20, size=(n_steps + 1, 2)).astype(float)  # (T+1, d)
+    return [{"seed": seed, "episode": episode, "t": t, "state": states[t], "action": int(rng.integers(0, 4)),
+             "reward": -1.0, "next_state": states[t + 1], "done": bool(episode % 2) and t == n_steps - 1}
+            for t in range(n_steps)]
 
 
 def _exploration(rng, n_seeds=2, n_episodes=3):
-    return [(f"/explore/seed_{s}", "exploration_episode", _episode(s, e, 5 + e, rng))
-            for s in range(n_seeds) for e in range(n_episodes)]
+    """Two seeds' topics; episode ``e`` has ``2 + e`` steps."""
+    return [(f"/explore/env1/seed_{s}", "exploration_step", m)
+            for s in range(n_seeds) for e in range(n_episodes) for m in _steps(s, e, 2 + e, rng)]
 
 
 def _json_type_ok(value, schema):
     """A small independent JSON-schema check for the subset the registry emits."""
-    types = schema["type"] if isinstance(schema["type"], list) else [schema["type"]]
     checks = {
-        "null": lambda v: v is None,
         "boolean": lambda v: isinstance(v, bool),
         "integer": lambda v: isinstance(v, int) and not isinstance(v, bool),
         "number": lambda v: isinstance(v, (int, float)) and not isinstance(v, bool),
         "string": lambda v: isinstance(v, str),
         "array": lambda v: isinstance(v, list) and all(_json_type_ok(x, schema["items"]) for x in v),
     }
-    return any(checks[t](value) for t in types)
+    return checks[schema["type"]](value)
 
 
 def _example_message(schema, rng):
@@ -57,9 +56,7 @@ def _example_message(schema, rng):
     message = {}
     for c in schema.columns:
         base = c.type.removesuffix("?")
-        if base == "list<list<float64>>":
-            message[c.name] = rng.normal(size=(4, 3))
-        elif base == "list<float64>":
+        if base == "list<float64>":
             message[c.name] = rng.normal(size=3)
         elif base == "list<int64>":
             message[c.name] = rng.integers(0, 4, size=3)
@@ -85,17 +82,87 @@ def test_round_trip_every_message_schema(tmp_path, rng, name):
 def test_arrays_come_back_with_their_dtypes_and_shapes(tmp_path, rng):
     path = write_mcap(tmp_path / "e.mcap", _exploration(rng))
     message = next(iter(read_mcap(path))).data
-    assert message["states"].dtype == np.float64 and message["states"].shape == (6, 2)
-    assert message["actions"].dtype == np.int64 and message["actions"].shape == (5,)
-    assert isinstance(message["seed"], int) and isinstance(message["terminated"], bool)
+    assert message["state"].dtype == np.float64 and message["state"].shape == (2,)
+    assert message["next_state"].dtype == np.float64 and message["next_state"].shape == (2,)
+    assert isinstance(message["seed"], int) and isinstance(message["action"], int)
+    assert isinstance(message["done"], bool) and isinstance(message["reward"], float)
 
 
-def test_empty_episode_round_trips(tmp_path):
-    message = {"seed": 0, "episode": 0, "states": np.zeros((1, 2)), "actions": np.zeros(0, int),
-               "rewards": np.zeros(0), "terminated": True}
-    back = next(iter(read_mcap(write_mcap(tmp_path / "e.mcap", [("/e", "exploration_episode", message)])))).data
-    assert back["actions"].shape == (0,) and back["rewards"].shape == (0,)
-    np.testing.assert_array_equal(back["states"], np.zeros((1, 2)))
+def test_trajectory_steps_known_answer():
+    states = np.array([[0.0, 0.0], [0.0, 1.0], [1.0, 1.0], [2.0, 1.0]])
+    steps = trajectory_steps(states, np.array([3, 1, 1]), np.array([-1.0, -1.0, 0.5]), terminated=True)
+    assert [s["t"] for s in steps] == [0, 1, 2]
+    assert [s["action"] for s in steps] == [3, 1, 1]
+    assert [s["return_so_far"] for s in steps] == [-1.0, -2.0, -1.5]
+    assert [s["done"] for s in steps] == [False, False, True]
+    np.testing.assert_array_equal(steps[1]["state"], [0.0, 1.0])
+    np.testing.assert_array_equal(steps[2]["next_state"], [2.0, 1.0])
+    # an episode cut by the step cap is not done at its last step; one of no step gives no message
+    assert not trajectory_steps(states, np.array([3, 1, 1]), np.zeros(3), terminated=False)[-1]["done"]
+    assert trajectory_steps(states[:1], np.zeros(0, int), np.zeros(0), terminated=True) == []
+    with pytest.raises(ValueError, match=r"states \(T\+1, d\)"):
+        trajectory_steps(states, np.array([3, 1]), np.zeros(2), terminated=True)
+
+
+def _evaluation_log(path, trajectories):
+    run = {"scenario": "S1", "env": "env2", "agent": "gsl", "seed": 0}
+    with McapWriter(path) as log:
+        for start, (states, actions, rewards, done) in enumerate(trajectories):
+            for step in trajectory_steps(states, actions, rewards, done):
+                log.write(topic("evaluation", "S1", "gsl", "seed_0"), "evaluation_step", run | {"start": start} | step)
+    return path
+
+
+def test_per_step_episodes_round_trip_through_a_file(tmp_path, rng):
+    trajectories = [(rng.normal(size=(n + 1, 3)), rng.integers(0, 5, size=n), rng.normal(size=n), bool(n % 2))
+                    for n in (4, 1, 7)]
+    path = _evaluation_log(tmp_path / "e.mcap", trajectories)
+    messages = list(read_mcap(path))
+    # one step per tick, the episodes one after the other on the topic
+    assert [m.index for m in messages] == list(range(4 + 1 + 7))
+    assert [m.data["start"] for m in messages] == [0] * 4 + [1] + [2] * 7
+    back = episodes(messages, key="start")
+    assert [e["start"] for e in back] == [0, 1, 2]
+    for (states, actions, rewards, done), episode in zip(trajectories, back):
+        np.testing.assert_array_equal(episode["states"], states)
+        np.testing.assert_array_equal(episode["actions"], actions)
+        np.testing.assert_array_equal(episode["rewards"], rewards)
+        assert episode["terminated"] is done
+        assert episode["fields"] == {"scenario": "S1", "env": "env2", "agent": "gsl", "seed": 0, "start": episode["start"]}
+        assert episode["topic"] == "/evaluation/S1/gsl/seed_0"
+
+
+def test_episodes_split_consecutive_episodes_with_the_same_key(tmp_path, rng):
+    # exploration: the episode field changes; a second episode with the same key still starts at t = 0
+    path = write_mcap(tmp_path / "e.mcap", [("/x", "exploration_step", m)
+                                            for m in _steps(0, 0, 3, rng) + _steps(0, 0, 2, rng)])
+    assert [len(e["actions"]) for e in episodes(read_mcap(path), key="episode")] == [3, 2]
+
+
+def test_episodes_of_interleaved_topics(tmp_path, rng):
+    path = write_mcap(tmp_path / "e.mcap", _exploration(rng, n_seeds=2, n_episodes=3))
+    messages = list(read_mcap(path))
+    assert [m.topic for m in messages[:2]] == ["/explore/env1/seed_0"] * 2  # file order: as written
+    by_time = sorted(messages, key=lambda m: m.log_time)  # log-time order interleaves the seeds
+    assert by_time[1].topic == "/explore/env1/seed_1"
+    for order in (messages, by_time):
+        back = episodes(order, key="episode")
+        assert [(e["topic"][-6:], e["episode"], len(e["actions"])) for e in back] == [
+            (f"seed_{s}", e, 2 + e) for s in range(2) for e in range(3)]
+
+
+def test_episodes_refuse_a_log_that_does_not_start_at_step_0(tmp_path, rng):
+    path = write_mcap(tmp_path / "e.mcap", [("/x", "exploration_step", m) for m in _steps(0, 0, 3, rng)[1:]])
+    with pytest.raises(ValueError, match="episode 0 does not start at t = 0"):
+        episodes(read_mcap(path), key="episode")
+
+
+def test_topic_names():
+    assert topic("dann", "S1", "seed_3") == "/dann/S1/seed_3"
+    assert topic("evaluation", "env1", "sarsa", "seed_0") == "/evaluation/env1/sarsa/seed_0"
+    for bad in (("dann", ""), ("dann", "S1/x"), ()):
+        with pytest.raises(ValueError, match="non-empty names without '/'"):
+            topic(*bad)
 
 
 def test_same_messages_same_bytes(tmp_path):
@@ -116,20 +183,22 @@ def test_no_versions_or_clock_in_the_file(tmp_path, rng):
     assert (header.library, header.profile) == ("datlan", "")
 
 
-def test_log_times_are_synthetic_indices(tmp_path, rng):
+def test_log_times_count_the_steps_of_a_topic(tmp_path, rng):
     path = write_mcap(tmp_path / "e.mcap", _exploration(rng, n_seeds=2, n_episodes=3))
     tick = McapFormat().tick_ns
+    assert tick == 1_000_000_000  # one second per step (docs/artifacts.md)
     by_topic = {}
     for m in read_mcap(path):
-        by_topic.setdefault(m.topic, []).append((m.index, m.log_time, m.data["episode"]))
-    for rows in by_topic.values():
-        assert rows == [(e, e * tick, e) for e in range(3)]
+        by_topic.setdefault(m.topic, []).append((m.index, m.log_time, m.data["episode"], m.data["t"]))
+    # episodes of 2, 3 and 4 steps follow each other: episode 1 starts at 2 s, episode 2 at 5 s
+    expected = [(i, i * tick, e, t) for i, (e, t) in enumerate((e, t) for e in range(3) for t in range(2 + e))]
+    assert by_topic == {"/explore/env1/seed_0": expected, "/explore/env1/seed_1": expected}
 
 
 def test_explicit_index(tmp_path, rng):
     with McapWriter(tmp_path / "d.mcap") as log:
         for epoch in (0, 5, 10):
-            log.write("/dann/seed_0", "dann_epoch", _example_message(message_schema("dann_epoch"), rng) | {"epoch": epoch}, index=epoch)
+            log.write("/dann/S1/seed_0", "dann_epoch", _example_message(message_schema("dann_epoch"), rng) | {"epoch": epoch}, index=epoch)
     assert [m.index for m in read_mcap(tmp_path / "d.mcap")] == [0, 5, 10]
     info = mcap_info(tmp_path / "d.mcap")
     assert (info.start_time, info.end_time) == (0, 10 * McapFormat().tick_ns)
@@ -141,12 +210,12 @@ def test_standard_reader_decodes_and_schemas_validate(tmp_path, rng):
         reader = make_reader(f, validate_crcs=True)
         records = list(reader.iter_messages(log_time_order=False))
         metadata = list(reader.iter_metadata())
-    assert len(records) == 6
+    assert len(records) == 2 * (2 + 3 + 4)
     for schema, channel, message in records:
         assert schema.encoding == "jsonschema" and channel.message_encoding == "json"
         json_schema = json.loads(schema.data)
         doc = json.loads(message.data)
-        assert set(doc) == set(json_schema["required"]) == set(json_schema["properties"])
+        assert set(json_schema["required"]) <= set(doc) <= set(json_schema["properties"])
         for key, value in doc.items():
             assert _json_type_ok(value, json_schema["properties"][key]), key
     assert [m.name for m in metadata] == ["datlan"]
@@ -157,59 +226,76 @@ def test_standard_reader_decodes_and_schemas_validate(tmp_path, rng):
 
 def test_topic_filter(tmp_path, rng):
     path = write_mcap(tmp_path / "e.mcap", _exploration(rng))
-    assert {m.topic for m in read_mcap(path, topics=["/explore/seed_1"])} == {"/explore/seed_1"}
+    assert {m.topic for m in read_mcap(path, topics=["/explore/env1/seed_1"])} == {"/explore/env1/seed_1"}
 
 
 def test_mcap_info(tmp_path, rng):
     path = write_mcap(tmp_path / "e.mcap", _exploration(rng, n_seeds=2, n_episodes=3), metadata={"env": "env1", "n": 3})
     info = mcap_info(path)
-    assert info.topics == {"/explore/seed_0": {"schema": "exploration_episode", "messages": 3},
-                           "/explore/seed_1": {"schema": "exploration_episode", "messages": 3}}
-    assert info.message_count == 6 and info.start_time == 0 and info.end_time == 2 * McapFormat().tick_ns
+    assert info.topics == {"/explore/env1/seed_0": {"schema": "exploration_step", "messages": 9},
+                           "/explore/env1/seed_1": {"schema": "exploration_step", "messages": 9}}
+    assert info.message_count == 18 and info.start_time == 0 and info.end_time == 8 * McapFormat().tick_ns
     assert info.metadata == {"env": "env1", "n": 3}
     assert info.compression == "zstd" and info.chunk_count >= 1
 
 
 @pytest.mark.parametrize("change, match", [
-    (lambda m: m.pop("rewards"), r"missing \['rewards'\]"),
+    (lambda m: m.pop("reward"), r"missing \['reward'\]"),
     (lambda m: m.update(extra=1), r"unexpected \['extra'\]"),
-    (lambda m: m.update(states=np.zeros(3)), "field 'states': should be list<list<float64>> \\(2-D\\), found a 1-D"),
-    (lambda m: m.update(rewards=np.array([1.0, np.nan])), "field 'rewards': must be finite"),
-    (lambda m: m.update(actions=np.array([0.5, 1.0])), "field 'actions': should be list<int64>, found dtype float64"),
+    (lambda m: m.update(state=np.zeros((2, 2))), "field 'state': should be list<float64> \\(1-D\\), found a 2-D"),
+    (lambda m: m.update(reward=np.nan), "field 'reward': must be finite"),
+    (lambda m: m.update(next_state=np.array([0.0, np.inf])), "field 'next_state': must be finite"),
+    (lambda m: m.update(action=0.5), "field 'action': should be int64, found float"),
+    (lambda m: m.update(state=np.array([1, 2], dtype=object)), "field 'state': should be list<float64>, found dtype object"),
     (lambda m: m.update(seed=1.0), "field 'seed': should be int64, found float"),
-    (lambda m: m.update(terminated=None), "field 'terminated': is null"),
-    (lambda m: m.update(states=[[0.0, 1.0], [1.0]]), "rectangular"),
+    (lambda m: m.update(done=None), "field 'done': is null"),
+    (lambda m: m.update(state=[[0.0, 1.0], [1.0]]), "rectangular"),
 ])
 def test_bad_message_is_refused_and_no_file_is_left(tmp_path, rng, change, match):
-    message = _episode(0, 0, 3, rng)
+    message = _steps(0, 0, 3, rng)[0]
     change(message)
     with pytest.raises(SchemaError, match=match):
-        write_mcap(tmp_path / "e.mcap", [("/e", "exploration_episode", message)])
+        write_mcap(tmp_path / "e.mcap", [("/e", "exploration_step", message)])
     assert list(tmp_path.iterdir()) == []
 
 
 def test_error_names_file_topic_and_index(tmp_path, rng):
-    good, bad = _episode(0, 0, 3, rng), _episode(0, 1, 3, rng) | {"seed": "0"}
+    good, bad = _steps(0, 0, 2, rng)
     with pytest.raises(SchemaError, match=r"e\.mcap: topic '/e' message 1 field 'seed'"):
-        write_mcap(tmp_path / "e.mcap", [("/e", "exploration_episode", good), ("/e", "exploration_episode", bad)])
+        write_mcap(tmp_path / "e.mcap", [("/e", "exploration_step", good), ("/e", "exploration_step", bad | {"seed": "0"})])
 
 
 def test_one_schema_per_topic(tmp_path, rng):
-    with pytest.raises(SchemaError, match="carries schema 'exploration_episode'"):
+    with pytest.raises(SchemaError, match="carries schema 'exploration_step'"):
         with McapWriter(tmp_path / "e.mcap") as log:
-            log.write("/e", "exploration_episode", _episode(0, 0, 2, rng))
+            log.write("/e", "exploration_step", _steps(0, 0, 2, rng)[0])
             log.write("/e", "dann_epoch", _example_message(message_schema("dann_epoch"), rng))
     assert not (tmp_path / "e.mcap").exists()
 
 
 def test_write_outside_with_block_refused(tmp_path, rng):
     with pytest.raises(RuntimeError, match="outside its `with` block"):
-        McapWriter(tmp_path / "e.mcap").write("/e", "exploration_episode", _episode(0, 0, 2, rng))
+        McapWriter(tmp_path / "e.mcap").write("/e", "exploration_step", _steps(0, 0, 2, rng)[0])
 
 
-def test_nullable_field(rng):
-    message = _example_message(message_schema("dann_epoch"), rng) | {"validation_accuracy": None}
-    assert decode_message("dann_epoch", encode_message("dann_epoch", message))["validation_accuracy"] is None
+def test_a_null_field_is_left_out_of_the_message(rng):
+    message = _example_message(message_schema("dann_epoch"), rng)
+    kept = json.loads(encode_message("dann_epoch", message))
+    assert kept["validation_accuracy"] == message["validation_accuracy"]
+    data = encode_message("dann_epoch", message | {"validation_accuracy": None})
+    assert "validation_accuracy" not in json.loads(data)  # no JSON null (Foxglove reads no null union)
+    assert decode_message("dann_epoch", data)["validation_accuracy"] is None
+    # leaving the key out is the same message
+    without = {k: v for k, v in message.items() if k != "validation_accuracy"}
+    assert encode_message("dann_epoch", without) == data
+    # a required field cannot be left out, in a message or in a file's JSON
+    with pytest.raises(SchemaError, match=r"missing \['domain_accuracy'\]"):
+        encode_message("dann_epoch", {k: v for k, v in message.items() if k != "domain_accuracy"})
+    doc = json.loads(data)
+    with pytest.raises(ValueError, match=r"fields \['nope'\] are not in message schema 'dann_epoch'"):
+        decode_message("dann_epoch", json.dumps(doc | {"nope": 1}).encode())
+    with pytest.raises(KeyError, match="domain_accuracy"):
+        decode_message("dann_epoch", json.dumps({k: v for k, v in doc.items() if k != "domain_accuracy"}).encode())
 
 
 def test_missing_file_names_the_stage(tmp_path):
@@ -260,12 +346,26 @@ def _raw_log(path, schema_name, schema_data, message=b"{}"):
 
 def test_other_schema_version_is_refused(tmp_path):
     # a log written before a field was added to the schema
-    old = json.loads(message_schema("exploration_episode").json_schema_bytes())
-    old["version"] = 0
-    del old["properties"]["terminated"]
-    path = _raw_log(tmp_path / "e.mcap", "datlan.exploration_episode", json.dumps(old).encode())
-    with pytest.raises(SchemaError, match="version 0.*differs from the registered one.*dvc repro explore"):
+    old = json.loads(message_schema("dann_epoch").json_schema_bytes())
+    old["version"] = 1  # version 1 had a null union for validation_accuracy
+    old["properties"]["validation_accuracy"]["type"] = ["number", "null"]
+    path = _raw_log(tmp_path / "e.mcap", "datlan.dann_epoch", json.dumps(old).encode())
+    with pytest.raises(SchemaError, match="version 1.*differs from the registered one \\(version 2\\).*dvc repro train_dann"):
+        list(read_mcap(path, producer="train_dann"))
+
+
+def test_a_log_of_a_retired_kind_is_refused(tmp_path):
+    # logs of one message per episode (states as an array of arrays) are no longer read
+    path = _raw_log(tmp_path / "e.mcap", "datlan.exploration_episode", b"{}")
+    with pytest.raises(SchemaError, match="unknown message schema 'exploration_episode'.*dvc repro explore"):
         list(read_mcap(path, producer="explore"))
+
+
+def test_a_message_without_a_required_field_is_corrupt(tmp_path):
+    path = _raw_log(tmp_path / "e.mcap", "datlan.dann_epoch", message_schema("dann_epoch").json_schema_bytes(),
+                    message=b'{"seed": 0}')
+    with pytest.raises(CorruptArtifactError, match="message does not decode"):
+        list(read_mcap(path))
 
 
 def test_foreign_schema_is_refused(tmp_path):
@@ -286,15 +386,16 @@ def test_empty_log(tmp_path):
 
 
 @settings(max_examples=40, deadline=None)
-@given(st.lists(st.floats(allow_nan=False, allow_infinity=False), max_size=12),
-       st.integers(-(2**63), 2**63 - 1), st.text(max_size=8))
-def test_property_messages_round_trip_exactly(values, seed, agent):
-    message = {"scenario": None, "env": "env2", "agent": agent, "seed": seed, "start": 0,
-               "states": np.array(values).reshape(-1, 1), "actions": np.zeros(max(len(values) - 1, 0), int),
-               "rewards": np.array(values[1:]), "return": float(len(values)), "steps": max(len(values) - 1, 0)}
-    data = encode_message("evaluation_episode", message)
-    back = decode_message("evaluation_episode", data)
-    assert back["seed"] == seed and back["agent"] == agent and back["scenario"] is None
-    np.testing.assert_array_equal(back["rewards"], np.array(values[1:]))
-    assert back["states"].ravel().tolist() == [float(v) for v in values]
-    assert encode_message("evaluation_episode", back) == data
+@given(st.lists(st.floats(allow_nan=False, allow_infinity=False), min_size=1, max_size=12),
+       st.integers(-(2**63), 2**63 - 1), st.text(max_size=8), st.booleans())
+def test_property_steps_round_trip_exactly(values, seed, agent, terminated):
+    states = np.array(values).reshape(-1, 1)
+    rewards = np.array(values[1:])
+    run = {"env": "env2", "agent": agent, "seed": seed, "start": 0}
+    for step in trajectory_steps(states, np.zeros(len(rewards), int), rewards, terminated):
+        data = encode_message("evaluation_step", run | step)
+        back = decode_message("evaluation_step", data)
+        assert back["seed"] == seed and back["agent"] == agent and back["scenario"] is None
+        assert back["reward"] == step["reward"] and back["return_so_far"] == step["return_so_far"]
+        np.testing.assert_array_equal(back["state"], step["state"])
+        assert encode_message("evaluation_step", back) == data

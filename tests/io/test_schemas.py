@@ -25,7 +25,7 @@ PIPELINE_TABLES = {
 
 def test_pipeline_tables_and_messages_are_registered():
     assert PIPELINE_TABLES <= set(TABLE_SCHEMAS)
-    assert {"exploration_episode", "evaluation_episode", "dann_epoch"} <= set(MESSAGE_SCHEMAS)
+    assert {"exploration_step", "evaluation_step", "dann_epoch"} <= set(MESSAGE_SCHEMAS)
 
 
 def test_contract_columns_of_developing_md():
@@ -52,7 +52,8 @@ def test_arrow_types(type_string, expected):
 def test_json_schema_of_a_column():
     assert Column("x", "list<float64>", "d").json_schema == {
         "type": "array", "items": {"type": "number"}, "description": "d"}
-    assert Column("v", "float64?", "d").json_schema["type"] == ["number", "null"]
+    # no null union (Foxglove does not read one): a nullable field is optional in its message
+    assert Column("v", "float64?", "d").json_schema == {"type": "number", "description": "d"}
 
 
 @pytest.mark.parametrize("bad", ["int", "list<float>", "list<>", "float64??", "Float64"])
@@ -85,12 +86,15 @@ def test_registering_is_idempotent_and_conflicts_are_refused():
 
 
 def test_message_json_schema_is_canonical_and_complete():
-    schema = message_schema("exploration_episode")
+    schema = message_schema("exploration_step")
     decoded = json.loads(schema.json_schema_bytes())
-    assert decoded["title"] == "datlan.exploration_episode"
+    assert decoded["title"] == "datlan.exploration_step"
     assert decoded["required"] == list(schema.names)
     assert decoded["additionalProperties"] is False
-    assert decoded["properties"]["states"]["items"] == {"type": "array", "items": {"type": "number"}}
+    assert decoded["properties"]["state"] == {"type": "array", "items": {"type": "number"},
+                                              "description": "(d,) full state before the action"}
+    dann = json.loads(message_schema("dann_epoch").json_schema_bytes())
+    assert "validation_accuracy" in dann["properties"] and "validation_accuracy" not in dann["required"]
     assert schema.json_schema_bytes() == MessageSchema(
         schema.name, schema.version, schema.doc, schema.columns).json_schema_bytes()
 
