@@ -10,3 +10,9 @@ profile:
   # agent would be hundreds of megabytes of JSON for no extra insight).
   replay_seeds: 1
   env_overrides: {}
+  # Ours: the large set (L1-L4, docs/worlds.md "The large set") is not the paper's grid but its
+  # worlds cost the most (the learner cannot represent them, so episodes run to the cap): about
+  # 210 s of CPU per seed for L1-L4. Five seeds (the medium profile's) keep it near a third of
+  # the 30-minute budget and still show whether each agent learns there.
+  max_seeds:
+    large: 5
