@@ -94,6 +94,7 @@ __all__ = [
     "TRANSFER_AGENTS",
     "validate",
     "check_override_keys",
+    "check_shadowed_overrides",
     "SAFE_NAME",
     "SEED_LIMIT",
     "memory_estimate",
@@ -701,6 +702,49 @@ def validate_experiment(data: Mapping[str, Any], reads: Collection[str] | None =
                 scenario[side] = apply(scenario.get(side))
             data["scenario"] = scenario
     return validate(ExperimentConfig, data)
+
+
+def check_shadowed_overrides(data: Mapping[str, Any], keys: Sequence[str]) -> None:
+    """Refuse command-line keys whose value the profile's ``env_overrides`` would replace.
+
+    ``profile.env_overrides[kind]`` wins over an environment's own values
+    (:func:`validate_experiment`), so ``env.max_steps=...`` under a profile that caps
+    ``fourroom.max_steps`` would be silently ignored; this makes it an error instead.
+
+    Parameters
+    ----------
+    data : Mapping
+        The composed config as plain values, before :func:`validate_experiment`.
+    keys : sequence of str
+        Dotted keys of the command line's ``key=value`` overrides (``env.max_steps``,
+        ``scenario.source.n_eval_starts``); other keys are ignored.
+
+    Raises
+    ------
+    ConfigError
+        Naming the key, the profile value that wins, and the key to override instead.
+    """
+    profile = data.get("profile")
+    overrides = profile.get("env_overrides") if isinstance(profile, Mapping) else None
+    if not isinstance(overrides, Mapping) or not overrides:
+        return
+    for key in keys:
+        parts = key.split(".")
+        if parts[0] == "env" and len(parts) == 2:
+            node = data.get("env")
+        elif parts[0] == "scenario" and len(parts) == 3 and parts[1] in ("source", "target"):
+            node = data["scenario"].get(parts[1]) if isinstance(data.get("scenario"), Mapping) else None
+        else:
+            continue
+        if not isinstance(node, Mapping):
+            continue
+        kind, field = node.get("kind"), parts[-1]
+        values = overrides.get(kind)
+        if isinstance(values, Mapping) and field in values:
+            wins = f"profile.env_overrides.{kind}.{field}"
+            raise ConfigError(f"config key '{key}' is shadowed by the profile: profile {profile.get('name')!r} sets "
+                              f"{wins}={values[field]!r}, which replaces {field} in every {kind} world, so {key} "
+                              f"would be ignored; override {wins}=... instead (or choose a profile without it)")
 
 
 def _field_types(tp: Any) -> list[type]:

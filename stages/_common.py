@@ -42,7 +42,8 @@ from hydra.core.override_parser.overrides_parser import OverridesParser
 from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
-from datlan.config import ConfigError, ExperimentConfig, check_override_keys, validate_experiment
+from datlan.config import (ConfigError, ExperimentConfig, check_override_keys, check_shadowed_overrides,
+                           validate_experiment)
 from datlan.io.errors import ArtifactError, CorruptArtifactError, MissingArtifactError, StaleArtifactError
 from datlan.rng import make_rng
 
@@ -75,8 +76,10 @@ __all__ = [
     "GROUPS",
     "Stage",
     "available",
+    "check_profile",
     "compose",
     "progress",
+    "run_stage",
     "stage_main",
     "to_experiment",
     "evaluation_table",
@@ -135,13 +138,17 @@ def available(group: str) -> list[str]:
     return sorted(p.stem for p in (CONF_DIR / group).glob("*.yaml") if not p.stem.endswith("_base"))
 
 
-def to_experiment(cfg: DictConfig, reads: Collection[str] | None = None) -> ExperimentConfig:
+def to_experiment(cfg: DictConfig, reads: Collection[str] | None = None,
+                  overrides: Sequence[str] = ()) -> ExperimentConfig:
     """Validate a composed Hydra config (without its ``hydra`` node) into the structured tree.
 
     ``reads``: the groups to validate (:func:`datlan.config.validate_experiment`); all by default.
+    ``overrides``: the command line it was composed with; a ``key=value`` that the profile's
+    ``env_overrides`` would replace is refused (:func:`datlan.config.check_shadowed_overrides`).
     """
     data = OmegaConf.to_container(cfg, resolve=True, throw_on_missing=True)
     data.pop("hydra", None)
+    check_shadowed_overrides(data, _value_keys(overrides))
     return validate_experiment(data, reads)
 
 
@@ -154,14 +161,15 @@ def compose(overrides: Sequence[str] = (), reads: Collection[str] | None = None)
     """
     _check_keys(overrides)
     if GlobalHydra.instance().is_initialized():
-        return to_experiment(hydra_compose(config_name="config", overrides=list(overrides)), reads)
+        return to_experiment(hydra_compose(config_name="config", overrides=list(overrides)), reads, overrides)
     with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
         cfg = hydra_compose(config_name="config", overrides=list(overrides))
-    return to_experiment(cfg, reads)
+    return to_experiment(cfg, reads, overrides)
 
 
-def _check_keys(overrides: Sequence[str]) -> None:
-    """Refuse unknown plain keys in ``key=value`` overrides before Hydra composes."""
+def _value_keys(overrides: Sequence[str]) -> list[str]:
+    """The dotted keys of the plain ``key=value`` overrides (not group choices, additions,
+    deletions or Hydra's own settings)."""
     parsed = OverridesParser.create().parse_overrides([o for o in overrides if "=" in o])
     keys = []
     for o in parsed:
@@ -170,11 +178,19 @@ def _check_keys(overrides: Sequence[str]) -> None:
         if o.is_add() or o.is_delete() or top == "hydra" or (top in GROUPS and ("." not in key or "/" in key)):
             continue  # Hydra's own settings and group choices are Hydra's to check; added keys fail in validate()
         keys.append(key)
-    check_override_keys(ExperimentConfig, keys)
+    return keys
+
+
+def _check_keys(overrides: Sequence[str]) -> None:
+    """Refuse unknown plain keys in ``key=value`` overrides before Hydra composes."""
+    check_override_keys(ExperimentConfig, _value_keys(overrides))
 
 
 def progress(iterable: Iterable[T], desc: str, total: int | None = None) -> Iterable[T]:
-    """``iterable`` with a progress bar on a terminal, silent otherwise (logs, DVC, CI)."""
+    """``iterable`` with a progress bar on a terminal, silent otherwise (logs, DVC, CI).
+
+    The bar shows ``desc``, the items done of ``total``, the elapsed time and the ETA; log lines
+    of a stage go above it (:func:`run_stage`)."""
     return tqdm(iterable, desc=desc, total=total, disable=None, leave=False)
 
 
@@ -713,17 +729,17 @@ def stage_main(name: str, run: Callable[[Stage], None], needs: Needs, reads: Seq
 
     @hydra.main(version_base="1.3", config_path=str(CONF_DIR), config_name="config")
     def task(cfg: DictConfig) -> None:
+        hydra_cfg = HydraConfig.get()
+        overrides = tuple(hydra_cfg.overrides.task)
         try:
-            experiment = to_experiment(cfg, reads)
+            experiment = to_experiment(cfg, reads, overrides)
             _require(needs, experiment, name)
         except ConfigError as err:  # a config mistake needs its message, not a traceback
             raise SystemExit(f"Error: {err}") from None
-        overrides = tuple(HydraConfig.get().overrides.task)
         stage = Stage(name=name, cfg=experiment, log=logging.getLogger(f"stages.{name}"), overrides=overrides)
         try:
-            preflight(stage)
-            with run_lock(stage):
-                run(stage)
+            check_profile(stage, hydra_cfg.runtime.choices.get("profile"))
+            run_stage(stage, run)
         except (ArtifactError, ConfigError) as err:  # names the file or key; no traceback needed
             raise SystemExit(f"Error: {err}") from None
 
@@ -747,6 +763,18 @@ def stage_main(name: str, run: Callable[[Stage], None], needs: Needs, reads: Seq
             signal.signal(signal.SIGTERM, previous)
 
     return main
+
+
+def run_stage(stage: Stage, run: Callable[[Stage], None]) -> None:
+    """``run(stage)`` after :func:`preflight`, under the stage's :func:`run_lock`, with the log's
+    console lines written through tqdm (``logging_redirect_tqdm``): a line logged while a
+    progress bar is drawn appears above the bar instead of breaking it. The bars
+    (:func:`progress`) show the count, the elapsed time and the ETA of the stage's items."""
+    from tqdm.contrib.logging import logging_redirect_tqdm
+
+    preflight(stage)
+    with run_lock(stage), logging_redirect_tqdm():
+        run(stage)
 
 
 def _raise_interrupt(signum: int, frame: Any) -> None:
@@ -792,6 +820,50 @@ def stage_output(stage: Stage) -> Path | None:
     if item is None:
         return None
     return output_target(f"{base}/{item.name}", stage.cfg.paths, stage.repo)
+
+
+#: DVC's params file in the folder a stage runs in: the profile whose outputs the DVC-tracked
+#: folders hold (``profile=${profile}`` in dvc.yaml's commands).
+PARAMS_FILE = "params.yaml"
+
+
+def check_profile(stage: Stage, profile: str | None) -> None:
+    """Refuse to write a DVC-tracked output under another profile than ``params.yaml``'s.
+
+    ``dvc repro`` runs every stage with the profile ``params.yaml`` names, and ``stages.repro
+    --profile X`` rewrites that file first, so both pass. A stage run by hand with
+    ``profile=X`` would silently replace the folder DVC recorded for the other profile; it
+    stops instead, naming both profiles and the folder. Outputs outside the repository
+    (``paths.*`` pointed elsewhere) and folders without ``params.yaml`` are not DVC's: no check.
+
+    Parameters
+    ----------
+    stage : Stage
+        The stage about to run; ``stage.repo`` is where it runs.
+    profile : str or None
+        The profile chosen for this run (the config group choice, ``default``, ``smoke``).
+
+    Raises
+    ------
+    OutputError
+        Naming this run's profile, ``params.yaml``'s, the output folder and the ways out.
+    """
+    from stages.repro import current_profile
+
+    target = stage_output(stage)
+    repo = Path(stage.repo).resolve()
+    if profile is None or target is None or not _inside(target, repo):
+        return
+    named = current_profile(repo / PARAMS_FILE)
+    if named is None or named == profile:
+        return
+    shown = target.relative_to(repo)
+    raise OutputError(f"this run has profile {profile!r}, but {PARAMS_FILE} names profile {named!r}: it would "
+                      f"overwrite {shown}, which DVC tracks as the output of profile {named!r}. Run it with "
+                      f"profile={named}, or run the pipeline on {profile!r} with `python -m stages.repro --profile "
+                      f"{profile}` (it rewrites {PARAMS_FILE}), or write elsewhere "
+                      f"(paths.{STAGE_ROOTS[stage.name]}=/some/folder paths.tmp=/some/folder/.tmp "
+                      f"paths.allow_outside_repo=true)")
 
 
 def preflight(stage: Stage, memory: int | None = None) -> None:

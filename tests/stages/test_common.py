@@ -22,10 +22,12 @@ from stages._common import (
     OutputSwap,
     Stage,
     available,
+    check_profile,
     compose,
     output_target,
     preflight,
     progress,
+    run_stage,
     tmp_root,
 )
 
@@ -532,3 +534,76 @@ def test_under_stages_repro_a_stage_ends_silently_and_repro_prints_the_line(tmp_
         proc.kill()
     assert proc.returncode == 130 and INTERRUPTED not in err and "Traceback" not in err
     assert not (tmp_path / "out" / "env1").exists() and _clean(tmp_path / "tmp")
+
+
+# -- a stage run by hand with another profile than params.yaml's --------------------------------
+
+
+def _params(repo: Path, profile: str) -> None:
+    (repo / "params.yaml").write_text(f"# a comment\nprofile: {profile}\n")
+
+
+def test_another_profile_than_params_yaml_is_refused_naming_both_and_the_folder(tmp_path):
+    _params(tmp_path, "default")
+    with pytest.raises(OutputError) as err:
+        check_profile(_explore_stage(tmp_path), "smoke")
+    message = str(err.value)
+    assert message.startswith("this run has profile 'smoke', but params.yaml names profile 'default': it would "
+                              "overwrite data/explore/env1, which DVC tracks as the output of profile 'default'")
+    assert "profile=default" in message and "python -m stages.repro --profile smoke" in message
+    assert "paths.explore=" in message
+
+
+def test_params_yaml_profile_no_params_yaml_or_an_outside_folder_pass(tmp_path):
+    _params(tmp_path, "smoke")
+    check_profile(_explore_stage(tmp_path), "smoke")  # what dvc repro runs
+    (tmp_path / "params.yaml").unlink()
+    check_profile(_explore_stage(tmp_path), "smoke")  # not a DVC checkout: nothing to protect
+    _params(tmp_path, "default")
+    outside = tmp_path.parent / f"{tmp_path.name}_elsewhere"
+    check_profile(_explore_stage(tmp_path, f"paths.explore={outside}", "paths.allow_outside_repo=true"), "smoke")
+
+
+def test_a_stage_run_by_hand_with_another_profile_exits_before_any_work(tmp_path):
+    _params(tmp_path, "default")
+    done = subprocess.run([sys.executable, "-m", "stages.explore", "env=game1", "profile=smoke",
+                           f"hydra.run.dir={tmp_path / 'logs'}"], cwd=tmp_path, capture_output=True, text=True,
+                          env=dict(os.environ, PYTHONPATH=str(ROOT)))
+    assert done.returncode == 1
+    assert ("Error: this run has profile 'smoke', but params.yaml names profile 'default': it would overwrite "
+            "data/explore/game1") in done.stderr, done.stderr
+    assert not (tmp_path / "data").exists()
+
+
+# -- log lines and progress bars ----------------------------------------------------------------
+
+
+def test_a_line_logged_during_a_stage_goes_above_its_progress_bar(tmp_path, monkeypatch):
+    import io
+    import re
+
+    from tqdm import tqdm
+
+    screen = io.StringIO()  # the terminal: the console handler (as Hydra's) and the bar write to it
+    monkeypatch.setattr(sys, "stderr", screen)
+    console = logging.StreamHandler(sys.stderr)
+    root = logging.getLogger()
+    root.addHandler(console)
+
+    def run(stage):
+        bar = tqdm(range(3), desc="explore seeds", file=screen, disable=False)
+        for i in bar:
+            if i == 1:
+                stage.log.warning("env1 gsl seed=1 interactions=5")
+        bar.close()
+
+    try:
+        run_stage(_explore_stage(tmp_path), run)
+        restored = console in root.handlers  # the console handler is back after the run
+    finally:
+        root.removeHandler(console)
+    assert restored
+    pieces = re.split(r"[\r\n]", screen.getvalue())
+    assert "env1 gsl seed=1 interactions=5" in pieces  # on a line of its own, the bar cleared first
+    assert not any(p.endswith("interactions=5") and p != "env1 gsl seed=1 interactions=5" for p in pieces)
+    assert any("explore seeds" in p and "<" in p for p in pieces)  # the bar shows elapsed<remaining (the ETA)

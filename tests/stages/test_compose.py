@@ -113,9 +113,38 @@ def test_stage_exits_with_the_message_before_any_work(tmp_path):
         ("filter_knn", ["scenario=S3", "knn.k=0", logs], "Error: config key 'knn.k' must be >= 1, got 0"),
         ("train_dann", ["scenario=S3", logs],
          "Error: data/samples/S3/samples.parquet: does not exist; it is made by stage 'export_samples@S3'"),
+        ("explore", ["env=env1", "env.max_steps=-5", logs],  # the default profile caps fourroom.max_steps
+         "Error: config key 'env.max_steps' is shadowed by the profile"),
     ):
         done = subprocess.run([sys.executable, "-m", f"stages.{stage}", *args], cwd=tmp_path, env=env,
                               capture_output=True, text=True)
         assert done.returncode == 1
         assert message in done.stderr, done.stderr
     assert not (tmp_path / "data").exists()
+
+
+# -- an override the profile would replace is an error, not ignored --------------------------
+
+
+@pytest.mark.parametrize(("overrides", "key", "wins"), [
+    (["env=env1", "profile=smoke", "env.max_steps=700"], "env.max_steps", "profile.env_overrides.fourroom.max_steps=500"),
+    (["scenario=S1", "profile=smoke", "scenario.target.n_eval_starts=3"], "scenario.target.n_eval_starts",
+     "profile.env_overrides.fourroom.n_eval_starts=8"),
+    (["scenario=S5", "profile=smoke", "scenario.source.n_eval_episodes=4"], "scenario.source.n_eval_episodes",
+     "profile.env_overrides.combat.n_eval_episodes=3"),
+])
+def test_an_override_the_profile_shadows_is_refused_naming_the_key_to_use(overrides, key, wins):
+    with pytest.raises(ConfigError) as err:
+        compose(overrides)
+    kind_field = wins.split("=")[0]
+    assert str(err.value) == (
+        f"config key '{key}' is shadowed by the profile: profile 'smoke' sets {wins}, which replaces "
+        f"{key.split('.')[-1]} in every {kind_field.split('.')[2]} world, so {key} would be ignored; "
+        f"override {kind_field}=... instead (or choose a profile without it)")
+
+
+def test_overrides_the_profile_does_not_shadow_take_effect():
+    assert compose(["env=env1", "profile=paper", "env.max_steps=700"]).env.max_steps == 700  # paper: no overrides
+    assert compose(["env=game1", "profile=smoke", "env.max_steps=70"]).env.max_steps == 70  # smoke caps no combat max_steps
+    fixed = compose(["env=env1", "profile=smoke", "profile.env_overrides.fourroom.max_steps=700"])
+    assert fixed.env.max_steps == 700  # what the error message says to do
