@@ -92,6 +92,9 @@ def instances(root: Path, scenarios: list[str] | None = None) -> list[Instance]:
 
 def run_instance(root: Path, inst: Instance, profile: str, overrides: list[str]) -> Timing:
     """Run one stage instance in ``root``; fail with its output if it fails."""
+    from stages.repro import set_profile
+
+    set_profile(profile, root / "params.yaml")  # as DVC would: a stage refuses another profile than params.yaml's
     args = [sys.executable, "-m", f"stages.{inst.stage}", *([inst.choice] if inst.choice else []),
             f"profile={profile}", *overrides]
     env = dict(os.environ, PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}")
