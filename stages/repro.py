@@ -1,4 +1,4 @@
-"""``make repro``: run ``dvc repro`` on a profile, check the configs first, print the wall time.
+"""``make repro``: run ``dvc repro`` on a profile, check the configs first, end with a summary.
 
     python -m stages.repro                            # the profile params.yaml names (plain `make repro`)
     python -m stages.repro --profile smoke            # the whole DAG on the smoke profile
@@ -15,6 +15,10 @@ a ``make repro`` of the committed profile leaves the git tree as it was (its out
 rewrites the ``profile:`` line of ``params.yaml``, and says so: that run's ``dvc.lock`` and
 ``reports/`` then differ from the committed ones too. The worker count (``--workers``) is an
 environment variable of the stages, never a parameter: it changes no command, hash or artifact.
+
+It ends with a summary (:func:`summary`): the profile, ``dvc repro``'s exit status, the wall
+time, how many claim checks held (read from the report after the run) and where the report's
+README.md is. ``datlan repro`` (stages/cli.py) runs the same.
 """
 
 from __future__ import annotations
@@ -32,7 +36,8 @@ from datlan.config import ConfigError
 from datlan.io import write_text
 from stages._common import INTERRUPTED, QUIET_INTERRUPT, available, compose
 
-__all__ = ["PARAMS_FILE", "WORKERS_VARIABLE", "current_profile", "set_profile", "check_configs", "main"]
+__all__ = ["PARAMS_FILE", "WORKERS_VARIABLE", "current_profile", "set_profile", "check_configs", "claims_held",
+           "summary", "main"]
 
 log = logging.getLogger("stages.repro")
 
@@ -134,9 +139,64 @@ def main(argv: list[str] | None = None) -> int:
         print(INTERRUPTED, file=sys.stderr)
         return 130
     wall = time.perf_counter() - start
-    log.info("make repro: profile %s, dvc repro exited with %d; wall time %.0f s (%s)", profile, code, wall,
-             _minutes(wall))
+    for line in summary(profile, code, wall, _reports_folder(profile)):
+        log.info("%s", line)
     return code
+
+
+def _reports_folder(profile: str) -> Path:
+    """The report's folder (``paths.reports``), relative to where the pipeline runs."""
+    try:
+        return Path(compose([f"profile={profile}"], reads=()).paths.reports)
+    except ConfigError:  # check_configs passed, so only a conf/ edited during the run gets here
+        return Path("reports")
+
+
+def claims_held(reports: Path) -> tuple[int, int] | None:
+    """``(held, checked)`` claim checks of the report in ``reports``, or ``None`` without one.
+
+    Read from ``metrics.json``'s ``claims`` entry (``{"held": ..., "checked": ...}``), or else
+    from the sentence of ``README.md``'s "Which of the paper's claims held" section.
+    """
+    import json
+    import re
+
+    with contextlib.suppress(OSError, ValueError, TypeError, KeyError):
+        claims = json.loads((reports / "metrics.json").read_text(encoding="utf-8"))["claims"]
+        return int(claims["held"]), int(claims["checked"])
+    with contextlib.suppress(OSError):
+        text = (reports / "README.md").read_text(encoding="utf-8")
+        found = re.search(r"Of (\d+) claim checks[^,]*, (\d+) held", text)
+        if found:
+            return int(found.group(2)), int(found.group(1))
+    return None
+
+
+def summary(profile: str, code: int, wall: float, reports: Path) -> list[str]:
+    """The lines ``make repro`` ends with: profile, exit status, wall time, claims held, the report.
+
+    Parameters
+    ----------
+    profile : str
+        The profile that ran.
+    code : int
+        ``dvc repro``'s exit status.
+    wall : float
+        Seconds since ``make repro`` started (the config check included).
+    reports : Path
+        The report's folder (``paths.reports``); read after the run.
+    """
+    page = reports / "README.md"
+    lines = [f"make repro: profile {profile}, dvc repro exited with {code}; wall time {wall:.0f} s ({_minutes(wall)})"]
+    claims = claims_held(reports)
+    if claims is None:
+        lines.append(f"claims: no report in {reports}/ (the report stage did not run)")
+    else:
+        held, checked = claims
+        lines.append(f"claims: {held} of {checked} claim checks held on the means over seeds")
+    if page.is_file():
+        lines.append(f"report: {page.resolve()} (tables, figures, which claims held)")
+    return lines
 
 
 if __name__ == "__main__":

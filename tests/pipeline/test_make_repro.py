@@ -105,3 +105,37 @@ def test_lock_differences_name_the_stages_whose_outputs_changed():
         "report: in the committed dvc.lock only",
         "train_dann@S1: data/train_dann@S1 (md5 bbb -> bbd)",
     ]
+
+
+# -- the summary make repro ends with -----------------------------------------------------------
+
+PAGE = ("# DATL_AN: this run beside the paper\n\n## Which of the paper's claims held\n\nOf 61 claim checks (a claim "
+        "in one scenario), 18 held on the means over seeds (2 of them significantly), 43 did not.\n")
+
+
+def test_the_summary_names_profile_wall_time_claims_and_the_report(tmp_path):
+    reports = tmp_path / "reports"
+    reports.mkdir()
+    (reports / "README.md").write_text(PAGE)
+    lines = repro.summary("smoke", 0, 125.4, reports)
+    assert lines == ["make repro: profile smoke, dvc repro exited with 0; wall time 125 s (2 min 5 s)",
+                     "claims: 18 of 61 claim checks held on the means over seeds",
+                     f"report: {reports.resolve() / 'README.md'} (tables, figures, which claims held)"]
+    (reports / "metrics.json").write_text('{"S1": {"claims_held": 1}, "claims": {"held": 7, "checked": 60}}')
+    assert repro.claims_held(reports) == (7, 60)  # the curated metrics first, when the report writes them
+
+
+def test_the_summary_says_when_there_is_no_report(tmp_path):
+    assert repro.summary("paper", 1, 3, tmp_path / "reports") == [
+        "make repro: profile paper, dvc repro exited with 1; wall time 3 s (0 min 3 s)",
+        f"claims: no report in {tmp_path / 'reports'}/ (the report stage did not run)"]
+
+
+def test_make_repro_ends_with_the_summary_of_the_report_it_made(fake_dvc, tmp_path, caplog):
+    (tmp_path / "reports").mkdir()
+    (tmp_path / "reports" / "README.md").write_text(PAGE)
+    with caplog.at_level(logging.INFO, logger="stages.repro"):
+        assert repro.main([]) == 0
+    messages = [r.getMessage() for r in caplog.records]
+    assert messages[-2:] == ["claims: 18 of 61 claim checks held on the means over seeds",
+                             f"report: {(tmp_path / 'reports' / 'README.md').resolve()} (tables, figures, which claims held)"]

@@ -6,7 +6,9 @@
 defaults:
   - submitit_slurm
 
-submitit_folder: ${hydra.sweep.dir}/.submitit/%j
+# Not the plugin's .submitit/%j, which leaves an empty folder named `%j`: submitit names its files
+# by the job id, so one folder per sweep keeps the jobs apart (as in submitit.yaml).
+submitit_folder: ${hydra.sweep.dir}/.submitit
 timeout_min: 120
 cpus_per_task: 1
 mem_gb: 4
