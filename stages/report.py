@@ -33,7 +33,8 @@ def _regions(title: str, env_cfg, states: np.ndarray, labels: np.ndarray) -> Reg
     env = make_env(env_cfg)
     if env.discrete:
         return RegionMap.from_states(title, env.layout.walls, states, labels, tuple(env.layout.goal))
-    return RegionScatter.from_states(title, states, labels)
+    bounds = ((float(env.state_low[0]), float(env.state_high[0])), (float(env.state_low[1]), float(env.state_high[1])))
+    return RegionScatter.from_states(title, states, labels, bounds=bounds)
 
 
 def method_inputs(stage: Stage, scenario) -> MethodScenario:

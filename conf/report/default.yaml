@@ -78,14 +78,37 @@ figures:
   # Paper Figure 4: S1-S4, SARSA, GSL, DATL_AN; Figure 5: S5-S7 with all five agents.
   figure4: {scenarios: [S1, S2, S3, S4], agents: [sarsa, gsl, datlan_mf]}
   figure5: {scenarios: [S5, S6, S7], agents: [sarsa, gsl, scl, datlan_mf, datlan_tf]}
-  # Curves are drawn as trailing moving averages over this many episodes (1 = raw), band too.
+  # Each seed's curve is a trailing moving average over this many episodes (1 = raw) before the
+  # mean and band over seeds; the figure titles state it.
   smoothing_window: 10
+  # Bands: a Student t interval of the seed mean below this many seeds, a percentile bootstrap over
+  # seeds from it on (the paper's 30 seeds, section 5). The IQM figure and the share error bars are
+  # always bootstrapped. Resamples and the root seed of their make_rng generators.
+  bootstrap_min_seeds: 30
+  bootstrap_resamples: 2000
+  bootstrap_seed: 0
+  # Aggregate figure (interquartile mean over every run of a scenario group with stratified
+  # bootstrap intervals, Agarwal et al. 2021): the per-seed metric, min-max normalised per scenario.
+  aggregate_metric: final_return
+  # Combat region figures: the agent's HP (10 at the start) split into this many equal ranges,
+  # one panel each.
+  region_hp_panels: 3
   # linear or symlog: early Four Room returns reach -10 per step over up to 10,000 steps.
   y_scale: linear
   # Inches per panel (width, height) and raster resolution; fixed so figures are byte-stable.
   panel_size: [4.5, 3.2]
   dpi: 120
   formats: [png, svg]
+
+# The curated reports/metrics.json (`dvc metrics show`), per scenario: interactions to convergence
+# as a % of the reference agent's (metrics.reference_agent, SARSA, paper section 5) for
+# share_agents, the share of seeds that learned for learned_agents (docs/metrics.md, "Learned
+# runs"), transfer_agent's jumpstart (paper Table 3), and how many claims held. Every other
+# number is in tables/.
+headline:
+  share_agents: [gsl, datlan_mf]
+  learned_agents: [datlan_mf]
+  transfer_agent: datlan_mf
 
 # Folders inside reports/, as README.md links them: figures (PNG, SVG), tables (markdown, CSV,
 # LaTeX), and the small CSV curves that `dvc plots show` renders.

@@ -19,7 +19,7 @@ from matplotlib.patches import Patch
 
 from datlan.plots.style import new_figure, skill_color
 
-__all__ = ["RegionMap", "RegionScatter", "label_grid", "region_maps_figure"]
+__all__ = ["RegionMap", "RegionScatter", "label_grid", "hp_bins", "region_maps_figure", "region_scatter_figure"]
 
 _WALL_RGBA = (0.15, 0.15, 0.15, 1.0)
 _UNLABELLED_RGBA = (1.0, 1.0, 1.0, 1.0)
@@ -66,17 +66,25 @@ class RegionScatter:
     title : str
     points : array (N, 2) of float
     labels : array (N,) of int
+    hp : array (N,) of float or None
+        The agent's hit points per point (combat); :func:`region_scatter_figure` splits by it.
+    bounds : ((x_low, x_high), (y_low, y_high)) or None
+        The arena, so that panels show the whole of it.
     """
 
     title: str
     points: np.ndarray
     labels: np.ndarray
+    hp: np.ndarray | None = None
+    bounds: tuple[tuple[float, float], tuple[float, float]] | None = None
 
     @classmethod
-    def from_states(cls, title: str, states: np.ndarray, labels: np.ndarray) -> RegionScatter:
-        """From full combat states ``(N, d)`` whose first two entries are the agent's ``(x, y)``."""
+    def from_states(cls, title: str, states: np.ndarray, labels: np.ndarray,
+                    bounds: tuple[tuple[float, float], tuple[float, float]] | None = None) -> RegionScatter:
+        """From full combat states ``(N, d)``: the agent's ``(x, y, HP)`` are the first three entries."""
         states = np.asarray(states, dtype=np.float64)
-        return cls(title, states[:, :2], np.asarray(labels, dtype=np.int64))
+        hp = states[:, 2].copy() if states.shape[1] > 2 else None
+        return cls(title, states[:, :2], np.asarray(labels, dtype=np.int64), hp, bounds)
 
 
 def label_grid(walls: np.ndarray, cells: np.ndarray, labels: np.ndarray) -> np.ndarray:
@@ -161,6 +169,83 @@ def region_maps_figure(
     for ax, panel in zip(axes[0], panels, strict=True):
         skills |= _draw_grid(ax, panel) if isinstance(panel, RegionMap) else _draw_points(ax, panel)
         ax.set_title(panel.title)
+    handles = [Patch(color=skill_color(k), label=f"skill {k}") for k in sorted(skills)]
+    if handles:
+        figure.legend(handles=handles, loc="outside right center", fontsize="small")
+    if title:
+        figure.suptitle(title)
+    return figure
+
+
+def hp_bins(hp_max: float, n_bins: int) -> list[tuple[float, float]]:
+    """``n_bins`` equal HP ranges ``(low, high]`` covering ``(0, hp_max]``, highest first.
+
+    >>> hp_bins(9.0, 3)
+    [(6.0, 9.0), (3.0, 6.0), (0.0, 3.0)]
+    """
+    if n_bins < 1:
+        raise ValueError(f"need at least one HP panel, got {n_bins}")
+    edges = np.linspace(0.0, float(hp_max), n_bins + 1)
+    return [(float(edges[i]), float(edges[i + 1])) for i in reversed(range(n_bins))]
+
+
+def _hp_text(low: float, high: float) -> str:
+    first, last = int(np.floor(low)) + 1, int(np.floor(high))
+    return f"HP {first}" if first >= last else f"HP {first}-{last}"
+
+
+def region_scatter_figure(
+    panels: Sequence[RegionScatter], n_hp_panels: int, panel_size: tuple[float, float], dpi: int, title: str = ""
+) -> Figure:
+    """Combat regions: the skill of each state drawn at the agent's (x, y), one panel per HP range.
+
+    Rows are the maps (source regions, target states by DANN skill), columns the agent's HP
+    ranges (:func:`hp_bins` of the highest HP in any panel), highest HP on the left. Every panel
+    shows the whole arena (``bounds``) on equal axes.
+
+    Parameters
+    ----------
+    panels : sequence of RegionScatter
+        Each with ``hp``; a panel without ``hp`` gets a single column of every point.
+    n_hp_panels : int
+    panel_size : (float, float)
+    dpi : int
+    title : str
+
+    Returns
+    -------
+    Figure
+        ``len(panels) x n_hp_panels`` axes labelled ``agent x`` / ``agent y``.
+    """
+    if not panels:
+        raise ValueError("region_scatter_figure needs at least one panel")
+    hp_max = max((float(np.max(p.hp)) for p in panels if p.hp is not None and p.hp.size), default=1.0)
+    bins = hp_bins(hp_max, n_hp_panels)
+    size = (panel_size[1], panel_size[1])  # square panels: the arena is square
+    figure, axes = new_figure(len(panels), len(bins), size, dpi, sharex=True, sharey=True)
+    skills: set[int] = set()
+    for row, panel in enumerate(panels):
+        points = np.asarray(panel.points, dtype=np.float64)
+        labels = np.asarray(panel.labels, dtype=np.int64)
+        for column, (low, high) in enumerate(bins):
+            ax = axes[row, column]
+            keep = np.ones(labels.shape, dtype=bool) if panel.hp is None else (panel.hp > low) & (panel.hp <= high)
+            if keep.any():
+                ax.scatter(points[keep, 0], points[keep, 1], s=10, c=[skill_color(k) for k in labels[keep]],
+                           linewidths=0)
+                skills |= {int(v) for v in np.unique(labels[keep])}
+            else:
+                ax.text(0.5, 0.5, "no states", transform=ax.transAxes, ha="center", va="center", fontsize="small")
+            if panel.bounds is not None:
+                (x0, x1), (y0, y1) = panel.bounds
+                ax.set_xlim(x0, x1)
+                ax.set_ylim(y0, y1)
+            ax.set_aspect("equal")
+            ax.set_title(f"{panel.title}, {_hp_text(low, high)}", fontsize="small")
+            if row == len(panels) - 1:
+                ax.set_xlabel("agent x")
+            if column == 0:
+                ax.set_ylabel("agent y")
     handles = [Patch(color=skill_color(k), label=f"skill {k}") for k in sorted(skills)]
     if handles:
         figure.legend(handles=handles, loc="outside right center", fontsize="small")

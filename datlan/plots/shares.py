@@ -23,12 +23,13 @@ def interaction_shares_figure(
     panel_size: tuple[float, float],
     dpi: int,
 ) -> Figure:
-    """Grouped bars of this run's shares per scenario, the paper's shares as black markers.
+    """Grouped bars of this run's shares per scenario (with error bars), the paper's shares as black markers.
 
     Parameters
     ----------
     shares : DataFrame
-        Columns ``scenario, agent, share`` (percent), from :func:`datlan.metrics.interaction_shares`.
+        Columns ``scenario, agent, share`` (percent), from :func:`datlan.metrics.interaction_shares`;
+        with columns ``share_low, share_high`` (percent) the bars get those error bars.
     paper_shares : mapping
         ``{scenario: {agent: percent}}``.
     scenarios : sequence of str
@@ -49,12 +50,23 @@ def interaction_shares_figure(
     ax = axes[0, 0]
     x = np.arange(len(scenarios), dtype=np.float64)  # (S,)
     width = 0.8 / max(len(agents), 1)
-    table = shares.set_index(["scenario", "agent"])["share"] if not shares.empty else pd.Series(dtype=float)
+    indexed = shares.set_index(["scenario", "agent"]) if not shares.empty else None
+    with_bars = indexed is not None and {"share_low", "share_high"} <= set(shares.columns)
+
+    def lookup(column: str, scenario: str, agent: str) -> float:
+        return float(indexed[column].get((scenario, agent), np.nan)) if indexed is not None else np.nan
+
     for i, agent in enumerate(agents):
         offset = x - 0.4 + width * (i + 0.5)
-        ours = np.array([table.get((s, agent), np.nan) for s in scenarios])  # (S,)
+        ours = np.array([lookup("share", s, agent) for s in scenarios])  # (S,)
         paper = np.array([paper_shares.get(s, {}).get(agent, np.nan) for s in scenarios])  # (S,)
         ax.bar(offset, np.nan_to_num(ours), width, color=color(agent), label=f"{label(agent)} (this run)")
+        if with_bars:
+            low = np.array([lookup("share_low", s, agent) for s in scenarios])  # (S,)
+            high = np.array([lookup("share_high", s, agent) for s in scenarios])  # (S,)
+            shown = np.isfinite(ours) & np.isfinite(low) & np.isfinite(high)
+            ax.errorbar(offset[shown], ours[shown], yerr=[ours[shown] - low[shown], high[shown] - ours[shown]],
+                        fmt="none", ecolor="dimgrey", elinewidth=1.0, capsize=2)
         ax.plot(offset, paper, "k_", markersize=14, markeredgewidth=2, label="paper" if i == 0 else None)
     ax.axhline(100.0, color="grey", linewidth=0.8, linestyle=":")
     ax.set_xticks(x, list(scenarios))

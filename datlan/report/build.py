@@ -20,11 +20,11 @@ from matplotlib.figure import Figure
 
 from datlan.metrics import (
     MetricsConfig,
-    t_interval,
     interaction_shares,
     learning_curve_bands,
-    metrics_json,
+    ratio_interval,
     summarize,
+    t_interval,
     with_performance,
 )
 from datlan.plots import (
@@ -32,12 +32,18 @@ from datlan.plots import (
     RegionScatter,
     embedding_figure,
     interaction_shares_figure,
+    iqm_figure,
+    iqm_scores,
     learning_curves_figure,
     principal_components,
     region_maps_figure,
+    region_scatter_figure,
+    smoothed_bands,
 )
+from datlan.report.claims import HOLDS, UNKNOWN
 from datlan.report.config import ReportConfig
-from datlan.report.page import describe_run, report_page
+from datlan.report.page import ClaimOutcome, claim_outcomes, describe_run, report_page
+from datlan.rng import make_rng
 from datlan.report.tables import (
     ComparisonTable,
     comparison_table,
@@ -48,7 +54,8 @@ from datlan.report.tables import (
     share_table,
 )
 
-__all__ = ["EmbeddingInput", "MethodScenario", "Report", "dvc_curves", "room_accuracy_table", "build_report"]
+__all__ = ["EmbeddingInput", "MethodScenario", "Report", "dvc_curves", "share_intervals", "headline_metrics",
+           "room_accuracy_table", "build_report"]
 
 
 @dataclass(frozen=True)
@@ -136,6 +143,65 @@ def dvc_curves(bands: pd.DataFrame) -> dict[str, pd.DataFrame]:
             wide.columns.name = None
             out[f"{quantity}_{scenario}"] = wide
     return out
+
+
+def share_intervals(shares: pd.DataFrame, per_seed: pd.DataFrame, reference: str, confidence: float,
+                    n_resamples: int, seed: int = 0) -> pd.DataFrame:
+    """``shares`` with columns ``share_low, share_high``: a percentile bootstrap interval (percent).
+
+    The share is ``100 * mean(agent) / mean(reference)`` of the interactions to convergence of the
+    runs that learned; the two agents' runs are resampled independently
+    (:func:`datlan.metrics.ratio_interval`, ``make_rng(seed, "share", scenario, agent)``).
+    """
+    out = shares.copy()
+    low, high = [], []
+    for record in shares.to_dict("records"):
+        rows = per_seed[per_seed["scenario"] == record["scenario"]]
+        ours = rows.loc[rows["agent"] == record["agent"], "interactions"].to_numpy(dtype=np.float64)
+        theirs = rows.loc[rows["agent"] == reference, "interactions"].to_numpy(dtype=np.float64)
+        _, a, b = ratio_interval(ours, theirs, make_rng(seed, "share", record["scenario"], record["agent"]),
+                                 confidence, n_resamples)
+        low.append(100.0 * a)
+        high.append(100.0 * b)
+    out["share_low"] = np.array(low, dtype=np.float64)
+    out["share_high"] = np.array(high, dtype=np.float64)
+    return out
+
+
+def _number(x: float) -> float | None:
+    return None if x is None or not np.isfinite(x) else float(x)
+
+
+def headline_metrics(
+    summary: pd.DataFrame, shares: pd.DataFrame, outcomes: Sequence[ClaimOutcome], config: ReportConfig
+) -> dict:
+    """The curated ``metrics.json``: a few readable numbers per scenario (``dvc metrics show``).
+
+    Per scenario of the run: ``interactions_pct_of_sarsa.<agent>`` (the share of the reference
+    agent's interactions to convergence, percent, learned runs) for ``headline.share_agents``,
+    ``learned_share.<agent>`` (share of seeds that learned, 0-1) for ``headline.learned_agents``,
+    ``jumpstart`` of ``headline.transfer_agent``, ``claims_held`` and ``claims_checked`` (claim
+    checks of that scenario that held / that this run could check). A top-level ``claims``
+    gives the totals. Undefined values are ``null``.
+    """
+    spec = config.headline
+    share = shares.set_index(["scenario", "agent"])["share"] if not shares.empty else pd.Series(dtype=float)
+    means = summary.set_index(["scenario", "agent", "metric"])["mean"]
+    result: dict = {}
+    for scenario in sorted(summary["scenario"].unique()):
+        entry: dict = {
+            "interactions_pct_of_sarsa": {a: _number(share.get((scenario, a), np.nan)) for a in spec.share_agents},
+            "learned_share": {a: _number(means.get((scenario, a, "learned"), np.nan)) for a in spec.learned_agents},
+            "jumpstart": _number(means.get((scenario, spec.transfer_agent, "jumpstart"), np.nan)),
+        }
+        mine = [o for o in outcomes if o.scenario == scenario]
+        entry["claims_held"] = sum(o.ours == HOLDS for o in mine)
+        entry["claims_checked"] = sum(o.ours != UNKNOWN for o in mine)
+        result[scenario] = entry
+    checked = [o for o in outcomes if o.scenario in result]
+    result["claims"] = {"held": sum(o.ours == HOLDS for o in checked),
+                        "checked": sum(o.ours != UNKNOWN for o in checked)}
+    return result
 
 
 def _learned_count(learned: int, seeds: int) -> str:
@@ -248,9 +314,11 @@ def build_report(
     per_seed = with_performance(per_seed, metrics_config.performance)
     summary = summarize(per_seed, metrics_config)
     bands = learning_curve_bands(curves, metrics_config.confidence)
-    shares = interaction_shares(summary, metrics_config)
-    tables = {key: comparison_table(key, summary, per_seed, config, metrics_config.performance) for key in config.tables}
     figure_settings = config.figures
+    shares = share_intervals(interaction_shares(summary, metrics_config), per_seed, metrics_config.reference_agent,
+                             metrics_config.confidence, figure_settings.bootstrap_resamples,
+                             figure_settings.bootstrap_seed)
+    tables = {key: comparison_table(key, summary, per_seed, config, metrics_config.performance) for key in config.tables}
     size, dpi = figure_settings.panel_size, figure_settings.dpi
 
     texts: dict[str, str] = {}
@@ -286,29 +354,56 @@ def build_report(
 
     for name, frame in dvc_curves(bands).items():
         texts[f"{config.curve_dir}/{name}.csv"] = frame.to_csv(index=False, lineterminator="\n")
-    texts["metrics.json"] = json.dumps(metrics_json(summary), indent=2, sort_keys=True, allow_nan=False) + "\n"
+    headline = headline_metrics(summary, shares, claim_outcomes(list(tables.values())), config)
+    texts["metrics.json"] = json.dumps(headline, indent=2, sort_keys=True, allow_nan=False) + "\n"
 
     figures: dict[str, Figure] = {}
     captions: dict[str, str] = {}
+    window = figure_settings.smoothing_window
+    smoothed = smoothed_bands(curves, window, metrics_config.confidence, figure_settings.bootstrap_min_seeds,
+                              figure_settings.bootstrap_resamples, figure_settings.bootstrap_seed)
     for key, spec, caption in (
         ("figure4", figure_settings.figure4, "Figure 4: learning curves, Four Room"),
         ("figure5", figure_settings.figure5, "Figure 5: learning curves, combat"),
     ):
+        shown = smoothed[smoothed["scenario"].isin(spec.scenarios) & smoothed["agent"].isin(spec.agents)]
+        seeds = sorted(set(shown["n_seeds"].astype(int))) if not shown.empty else []
+        kinds = sorted(set(shown["interval"])) if not shown.empty else []
+        band = " / ".join({"t": "t interval", "bootstrap": "bootstrap"}[k] for k in kinds) or "no"
         figures[key] = learning_curves_figure(
-            bands, spec.scenarios, spec.agents, config.label, config.color,
-            figure_settings.smoothing_window, size, dpi, figure_settings.y_scale,
-            title=f"{caption} (return solid, steps dashed, {metrics_config.confidence:.0%} bands)",
+            smoothed, spec.scenarios, spec.agents, config.label, config.color, size, dpi, figure_settings.y_scale,
+            title=(f"{caption}: {window}-episode moving average, mean over {'/'.join(map(str, seeds)) or 0} seeds, "
+                   f"{metrics_config.confidence:.0%} {band} bands"),
         )
         captions[key] = caption
+    groups = {
+        "Four Room": iqm_scores(per_seed, figure_settings.aggregate_metric, figure_settings.figure4.scenarios,
+                                figure_settings.figure4.agents),
+        "combat": iqm_scores(per_seed, figure_settings.aggregate_metric, figure_settings.figure5.scenarios,
+                             figure_settings.figure5.agents),
+    }
+    iqm_agents = tuple(dict.fromkeys((*figure_settings.figure5.agents, *figure_settings.figure4.agents)))
+    figures["aggregate_iqm"] = iqm_figure(
+        groups, iqm_agents, config.label, config.color, metrics_config.confidence,
+        figure_settings.bootstrap_resamples, size, dpi, seed=figure_settings.bootstrap_seed,
+        x_label=f"IQM of {figure_settings.aggregate_metric}, min-max per scenario",
+        title=f"Interquartile mean over all runs, {metrics_config.confidence:.0%} stratified bootstrap intervals",
+    )
+    captions["aggregate_iqm"] = "Aggregate: interquartile mean over scenarios and seeds (stratified bootstrap)"
     figures["interaction_shares"] = interaction_shares_figure(
         shares, config.paper.interaction_shares, share_scenarios, share_agents, config.label, config.color, size, dpi
     )
-    captions["interaction_shares"] = "Interactions relative to SARSA, this run (bars) and the paper (marks)"
+    captions["interaction_shares"] = (f"Interactions relative to SARSA, this run (bars, {metrics_config.confidence:.0%} "
+                                      "bootstrap error bars) and the paper (marks)")
     for item in method:
         if item.regions:
             key = f"regions_{item.scenario}"
             title = f"{item.scenario}: accessible regions{_accuracy_title(room_accuracy, item.scenario, item.seed)}"
-            figures[key] = region_maps_figure(item.regions, size, dpi, title=title)
+            if all(isinstance(p, RegionScatter) for p in item.regions):
+                figures[key] = region_scatter_figure(item.regions, figure_settings.region_hp_panels, size, dpi,
+                                                     title=f"{title}: skill at the agent's (x, y), by agent HP")
+            else:
+                figures[key] = region_maps_figure(item.regions, size, dpi, title=title)
             captions[key] = f"{item.scenario}: source regions and target cells by DANN-assigned skill"
         if item.embedding is not None:
             key = f"embedding_{item.scenario}"

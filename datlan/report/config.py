@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 __all__ = [
@@ -19,6 +19,7 @@ __all__ = [
     "ClaimSpec",
     "FigureSpec",
     "FigureSettings",
+    "HeadlineSpec",
     "PaperValues",
     "ReportConfig",
     "CLAIM_KINDS",
@@ -110,10 +111,20 @@ class FigureSettings:
     panel_size: tuple[float, float] = (4.5, 3.2)
     dpi: int = 120
     formats: tuple[str, ...] = ("png", "svg")
+    bootstrap_min_seeds: int = 30
+    bootstrap_resamples: int = 2000
+    bootstrap_seed: int = 0
+    aggregate_metric: str = "final_return"
+    region_hp_panels: int = 3
 
     def __post_init__(self) -> None:
         if self.smoothing_window < 1:
             raise ValueError(f"report.figures.smoothing_window must be >= 1, got {self.smoothing_window}")
+        for key in ("bootstrap_min_seeds", "bootstrap_resamples", "region_hp_panels"):
+            if getattr(self, key) < 1:
+                raise ValueError(f"report.figures.{key} must be >= 1, got {getattr(self, key)}")
+        if self.bootstrap_seed < 0:
+            raise ValueError(f"report.figures.bootstrap_seed must be >= 0, got {self.bootstrap_seed}")
         if self.y_scale not in ("linear", "symlog"):
             raise ValueError(f"report.figures.y_scale must be 'linear' or 'symlog', got {self.y_scale!r}")
         object.__setattr__(self, "panel_size", tuple(float(x) for x in self.panel_size))
@@ -176,6 +187,30 @@ class PaperValues:
 
 
 @dataclass(frozen=True)
+class HeadlineSpec:
+    """What the curated ``reports/metrics.json`` lists per scenario (``dvc metrics show``).
+
+    Attributes
+    ----------
+    share_agents : tuple of str
+        Agents whose interactions to convergence are given as a share of the reference agent's.
+    learned_agents : tuple of str
+        Agents whose share of learned seeds is given.
+    transfer_agent : str
+        The agent whose jumpstart is given.
+    """
+
+    share_agents: tuple[str, ...] = ("gsl", "datlan_mf")
+    learned_agents: tuple[str, ...] = ("datlan_mf",)
+    transfer_agent: str = "datlan_mf"
+
+    @classmethod
+    def from_mapping(cls, values: Mapping[str, Any]) -> HeadlineSpec:
+        _check_keys(values, ("share_agents", "learned_agents", "transfer_agent"), "report.headline")
+        return cls(**{k: (tuple(v) if isinstance(v, (list, tuple)) else str(v)) for k, v in values.items()})
+
+
+@dataclass(frozen=True)
 class ReportConfig:
     """Everything the report builder needs besides the data.
 
@@ -200,6 +235,7 @@ class ReportConfig:
     figures: FigureSettings
     paper: PaperValues
     significance_level: float = 0.05
+    headline: HeadlineSpec = field(default_factory=lambda: HeadlineSpec())
     figure_dir: str = "figures"
     table_dir: str = "tables"
     curve_dir: str = "plots"
@@ -224,11 +260,12 @@ class ReportConfig:
     def from_mapping(cls, values: Mapping[str, Any]) -> ReportConfig:
         """Build from the resolved ``report`` node of the Hydra config (plain dicts and lists)."""
         known = ("agents", "tables", "claims", "figures", "paper", "significance_level", "figure_dir", "table_dir",
-                 "curve_dir", "defaults")
+                 "curve_dir", "defaults", "headline")
         _check_keys(values, known, "report")
         figures = dict(values["figures"])
-        _check_keys(figures, ("figure4", "figure5", "smoothing_window", "y_scale", "panel_size", "dpi", "formats"),
-                    "report.figures")
+        _check_keys(figures, ("figure4", "figure5", "smoothing_window", "y_scale", "panel_size", "dpi", "formats",
+                              "bootstrap_min_seeds", "bootstrap_resamples", "bootstrap_seed", "aggregate_metric",
+                              "region_hp_panels"), "report.figures")
         settings = FigureSettings(
             figure4=FigureSpec(**{k: tuple(v) for k, v in figures.pop("figure4").items()}),
             figure5=FigureSpec(**{k: tuple(v) for k, v in figures.pop("figure5").items()}),
@@ -249,5 +286,6 @@ class ReportConfig:
             claims=tuple(ClaimSpec(**claim) for claim in values["claims"]),
             figures=settings,
             paper=PaperValues.from_mapping(values["paper"]),
+            headline=HeadlineSpec.from_mapping(values.get("headline", {})),
             **{k: values[k] for k in ("significance_level", "figure_dir", "table_dir", "curve_dir") if k in values},
         )

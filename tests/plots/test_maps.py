@@ -48,3 +48,33 @@ def test_from_states_takes_the_position():
     np.testing.assert_array_equal(label_grid(region.walls, region.cells, region.labels), [[-2, 4], [1, -2]])
     scatter = RegionScatter.from_states("game2", np.array([[3.0, 4.0, 10.0]]), np.array([2]))
     np.testing.assert_array_equal(scatter.points, [[3.0, 4.0]])
+
+
+def test_hp_bins_cover_zero_to_the_top():
+    from datlan.plots.maps import hp_bins
+
+    assert hp_bins(10.0, 2) == [(5.0, 10.0), (0.0, 5.0)]
+    with pytest.raises(ValueError, match="at least one HP panel"):
+        hp_bins(10.0, 0)
+
+
+def test_region_scatter_figure_one_panel_per_map_and_hp_range():
+    from datlan.plots.maps import region_scatter_figure
+
+    # source: HP 10, 9, 2; target: HP 10 and 4. Ranges of 3 panels over (0, 10]: HP 7-10, 4-6, 1-3.
+    source = RegionScatter.from_states("game1", np.array([[3.0, 4.0, 10.0], [3.0, 5.0, 9.0], [3.0, 6.0, 2.0]]),
+                                       np.array([0, 1, 2]), bounds=((0.0, 13.0), (0.0, 13.0)))
+    target = RegionScatter.from_states("game2", np.array([[1.0, 1.0, 10.0], [2.0, 2.0, 4.0]]), np.array([1, 1]),
+                                       bounds=((0.0, 13.0), (0.0, 13.0)))
+    figure = region_scatter_figure([source, target], 3, (4.0, 3.0), 72, title="S5")
+    assert isinstance(figure, Figure) and len(figure.axes) == 6  # 2 maps x 3 HP ranges
+    titles = [ax.get_title() for ax in figure.axes]
+    assert titles == ["game1, HP 7-10", "game1, HP 4-6", "game1, HP 1-3", "game2, HP 7-10", "game2, HP 4-6",
+                      "game2, HP 1-3"]
+    counts = [sum(len(c.get_offsets()) for c in ax.collections) for ax in figure.axes]
+    assert counts == [2, 0, 1, 1, 1, 0]
+    assert any(t.get_text() == "no states" for t in figure.axes[1].texts)
+    assert all(ax.get_xlim() == (0.0, 13.0) for ax in figure.axes)
+    assert figure.axes[3].get_xlabel() == "agent x" and figure.axes[0].get_ylabel() == "agent y"
+    assert figure.axes[0].get_xlabel() == ""  # only the bottom row names x
+    assert [t.get_text() for t in figure.legends[0].get_texts()] == ["skill 0", "skill 1", "skill 2"]

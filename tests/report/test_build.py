@@ -24,7 +24,7 @@ def test_every_table_in_every_format(report):
 
 
 def test_every_figure_in_every_format(report):
-    expected = {"figure4", "figure5", "interaction_shares", "regions_S1", "embedding_S1", "regions_S5"}
+    expected = {"figure4", "figure5", "aggregate_iqm", "interaction_shares", "regions_S1", "embedding_S1", "regions_S5"}
     assert {stem.split("/")[-1] for stem in report.figures} == expected
     files = [path for path, figure, _ in report.figure_files()]
     assert len(files) == 2 * len(expected) and all(isinstance(f, Figure) for _, f, _ in report.figure_files())
@@ -58,8 +58,13 @@ def test_a_failed_claim_is_reported(run, metrics_config, report_config, report):
 def test_metrics_json_and_dvc_curves(report, run):
     curves, _ = run
     blob = json.loads(report.texts["metrics.json"])
-    assert set(blob) == {f"S{i}" for i in range(1, 8)}
-    assert blob["S1"]["sarsa"]["jumpstart"]["mean"] is None
+    assert set(blob) == {f"S{i}" for i in range(1, 8)} | {"claims"}
+    assert set(blob["S1"]) == {"interactions_pct_of_sarsa", "learned_share", "jumpstart", "claims_held",
+                               "claims_checked"}
+    assert set(blob["S1"]["interactions_pct_of_sarsa"]) == {"gsl", "datlan_mf"}
+    assert blob["S1"]["learned_share"] == {"datlan_mf": 1.0}  # every synthetic Four Room run learned
+    assert blob["claims"]["held"] == sum(blob[f"S{i}"]["claims_held"] for i in range(1, 8))
+    assert sum(1 for _ in _leaves(blob)) <= 8 * 7  # curated: a few numbers per scenario
     header = report.texts["plots/return_S5.csv"].splitlines()[0].split(",")
     assert header == ["episode", "datlan_mf", "datlan_tf", "gsl", "sarsa", "scl"]
     assert len(report.texts["plots/steps_S1.csv"].splitlines()) == 1 + curves["episode"].nunique()
@@ -77,7 +82,7 @@ def test_same_input_same_bytes(run, metrics_config, report_config, method, repor
         (a,) = save_figure(figure, (tmp_path / "a").with_suffix(suffix), dpi=kwargs["dpi"])
         (b,) = save_figure(first[path], (tmp_path / "b").with_suffix(suffix), dpi=kwargs["dpi"])
         assert a.read_bytes() == b.read_bytes(), path
-    assert np.isfinite(float(json.loads(report.texts["metrics.json"])["S1"]["gsl"]["return"]["mean"]))
+    assert np.isfinite(float(json.loads(report.texts["metrics.json"])["S1"]["interactions_pct_of_sarsa"]["gsl"]))
 
 
 def test_room_accuracy_table_and_figure_title(run, metrics_config, report_config, method):
@@ -104,3 +109,50 @@ def test_room_accuracy_table_and_figure_title(run, metrics_config, report_config
     # without the table, no section and the plain title
     plain = build_report(curves, per_seed, metrics_config, report_config, method)
     assert "Room accuracy" not in plain.texts["README.md"] and "tables/room_accuracy.md" not in plain.texts
+
+
+def _leaves(tree):
+    for value in tree.values():
+        if isinstance(value, dict):
+            yield from _leaves(value)
+        else:
+            yield value
+
+
+def test_headline_metrics_from_a_hand_made_table(report_config):
+    import pandas as pd
+
+    from datlan.report.build import headline_metrics
+    from datlan.report.page import ClaimOutcome
+
+    summary = pd.DataFrame(
+        [("S1", "datlan_mf", "learned", 0.5), ("S1", "datlan_mf", "jumpstart", 12.5), ("S1", "gsl", "learned", 1.0),
+         ("S1", "datlan_mf", "interactions", 30.0), ("S1", "sarsa", "interactions", 120.0),
+         ("S2", "datlan_mf", "learned", 0.0), ("S2", "datlan_mf", "jumpstart", float("nan"))],
+        columns=["scenario", "agent", "metric", "mean"])
+    shares = pd.DataFrame({"scenario": ["S1", "S1"], "agent": ["datlan_mf", "gsl"], "share": [25.0, float("nan")]})
+    outcomes = [ClaimOutcome("table1", "S1", "return", "a", "yes", "yes", "no"),
+                ClaimOutcome("table1", "S1", "steps", "b", "yes", "no", "no"),
+                ClaimOutcome("table1", "S2", "steps", "b", "yes", "n/a", "n/a"),
+                ClaimOutcome("table1", "S2", "return", "a", "yes", "yes", "yes")]
+    blob = headline_metrics(summary, shares, outcomes, report_config)
+    assert blob == {
+        "S1": {"interactions_pct_of_sarsa": {"gsl": None, "datlan_mf": 25.0}, "learned_share": {"datlan_mf": 0.5},
+               "jumpstart": 12.5, "claims_held": 1, "claims_checked": 2},
+        "S2": {"interactions_pct_of_sarsa": {"gsl": None, "datlan_mf": None}, "learned_share": {"datlan_mf": 0.0},
+               "jumpstart": None, "claims_held": 1, "claims_checked": 1},
+        "claims": {"held": 2, "checked": 3},
+    }
+
+
+def test_share_error_bars_bracket_the_share(run, metrics_config):
+    from datlan.metrics import interaction_shares, summarize, with_performance
+    from datlan.report.build import share_intervals
+
+    _, per_seed = run
+    per_seed = with_performance(per_seed, metrics_config.performance)
+    shares = share_intervals(interaction_shares(summarize(per_seed, metrics_config), metrics_config), per_seed,
+                             "sarsa", 0.95, 500)
+    finite = shares.dropna(subset=["share", "share_low", "share_high"])
+    assert len(finite) > 0
+    assert (finite["share_low"] <= finite["share"]).all() and (finite["share"] <= finite["share_high"]).all()
