@@ -346,7 +346,188 @@ stages:
       - ${paths.reports}/metrics.json:
           cache: false
 
-# `dvc plots show`: the report's per-scenario CSV curves (mean over seeds, one column per agent).
+# `dvc plots show` (DVC 3 top-level plots): one plot per scenario and quantity with a line per
+# agent (the report's CSV curves: mean over seeds per episode, unsmoothed), then the report's
+# PNG figures as image plots. Paths are literal (`reports` is paths.reports of
+# conf/paths/default.yaml); the agents are those conf/report/default.yaml styles.
 plots:
-  - ${paths.reports}/plots:
+  - return_S1:
+      title: "S1: return per episode, mean over seeds"
+      template: linear
       x: episode
+      y_label: return
+      y:
+        reports/plots/return_S1.csv: [sarsa, gsl, datlan_mf, datlan_tf]
+  - return_S2:
+      title: "S2: return per episode, mean over seeds"
+      template: linear
+      x: episode
+      y_label: return
+      y:
+        reports/plots/return_S2.csv: [sarsa, gsl, datlan_mf, datlan_tf]
+  - return_S3:
+      title: "S3: return per episode, mean over seeds"
+      template: linear
+      x: episode
+      y_label: return
+      y:
+        reports/plots/return_S3.csv: [sarsa, gsl, datlan_mf, datlan_tf]
+  - return_S4:
+      title: "S4: return per episode, mean over seeds"
+      template: linear
+      x: episode
+      y_label: return
+      y:
+        reports/plots/return_S4.csv: [sarsa, gsl, datlan_mf, datlan_tf]
+  - return_S5:
+      title: "S5: return per episode, mean over seeds"
+      template: linear
+      x: episode
+      y_label: return
+      y:
+        reports/plots/return_S5.csv: [sarsa, gsl, scl, datlan_mf, datlan_tf]
+  - return_S6:
+      title: "S6: return per episode, mean over seeds"
+      template: linear
+      x: episode
+      y_label: return
+      y:
+        reports/plots/return_S6.csv: [sarsa, gsl, scl, datlan_mf, datlan_tf]
+  - return_S7:
+      title: "S7: return per episode, mean over seeds"
+      template: linear
+      x: episode
+      y_label: return
+      y:
+        reports/plots/return_S7.csv: [sarsa, gsl, scl, datlan_mf, datlan_tf]
+  - return_L1:
+      title: "L1: return per episode, mean over seeds"
+      template: linear
+      x: episode
+      y_label: return
+      y:
+        reports/plots/return_L1.csv: [sarsa, gsl, datlan_mf, datlan_tf]
+  - return_L2:
+      title: "L2: return per episode, mean over seeds"
+      template: linear
+      x: episode
+      y_label: return
+      y:
+        reports/plots/return_L2.csv: [sarsa, gsl, datlan_mf, datlan_tf]
+  - return_L3:
+      title: "L3: return per episode, mean over seeds"
+      template: linear
+      x: episode
+      y_label: return
+      y:
+        reports/plots/return_L3.csv: [sarsa, gsl, datlan_mf, datlan_tf]
+  - return_L4:
+      title: "L4: return per episode, mean over seeds"
+      template: linear
+      x: episode
+      y_label: return
+      y:
+        reports/plots/return_L4.csv: [sarsa, gsl, datlan_mf, datlan_tf]
+  - steps_S1:
+      title: "S1: steps per episode, mean over seeds"
+      template: linear
+      x: episode
+      y_label: steps per episode
+      y:
+        reports/plots/steps_S1.csv: [sarsa, gsl, datlan_mf, datlan_tf]
+  - steps_S2:
+      title: "S2: steps per episode, mean over seeds"
+      template: linear
+      x: episode
+      y_label: steps per episode
+      y:
+        reports/plots/steps_S2.csv: [sarsa, gsl, datlan_mf, datlan_tf]
+  - steps_S3:
+      title: "S3: steps per episode, mean over seeds"
+      template: linear
+      x: episode
+      y_label: steps per episode
+      y:
+        reports/plots/steps_S3.csv: [sarsa, gsl, datlan_mf, datlan_tf]
+  - steps_S4:
+      title: "S4: steps per episode, mean over seeds"
+      template: linear
+      x: episode
+      y_label: steps per episode
+      y:
+        reports/plots/steps_S4.csv: [sarsa, gsl, datlan_mf, datlan_tf]
+  - steps_S5:
+      title: "S5: steps per episode, mean over seeds"
+      template: linear
+      x: episode
+      y_label: steps per episode
+      y:
+        reports/plots/steps_S5.csv: [sarsa, gsl, scl, datlan_mf, datlan_tf]
+  - steps_S6:
+      title: "S6: steps per episode, mean over seeds"
+      template: linear
+      x: episode
+      y_label: steps per episode
+      y:
+        reports/plots/steps_S6.csv: [sarsa, gsl, scl, datlan_mf, datlan_tf]
+  - steps_S7:
+      title: "S7: steps per episode, mean over seeds"
+      template: linear
+      x: episode
+      y_label: steps per episode
+      y:
+        reports/plots/steps_S7.csv: [sarsa, gsl, scl, datlan_mf, datlan_tf]
+  - steps_L1:
+      title: "L1: steps per episode, mean over seeds"
+      template: linear
+      x: episode
+      y_label: steps per episode
+      y:
+        reports/plots/steps_L1.csv: [sarsa, gsl, datlan_mf, datlan_tf]
+  - steps_L2:
+      title: "L2: steps per episode, mean over seeds"
+      template: linear
+      x: episode
+      y_label: steps per episode
+      y:
+        reports/plots/steps_L2.csv: [sarsa, gsl, datlan_mf, datlan_tf]
+  - steps_L3:
+      title: "L3: steps per episode, mean over seeds"
+      template: linear
+      x: episode
+      y_label: steps per episode
+      y:
+        reports/plots/steps_L3.csv: [sarsa, gsl, datlan_mf, datlan_tf]
+  - steps_L4:
+      title: "L4: steps per episode, mean over seeds"
+      template: linear
+      x: episode
+      y_label: steps per episode
+      y:
+        reports/plots/steps_L4.csv: [sarsa, gsl, datlan_mf, datlan_tf]
+  - reports/figures/figure4.png
+  - reports/figures/figure5.png
+  - reports/figures/aggregate_iqm.png
+  - reports/figures/interaction_shares.png
+  - reports/figures/regions_S1.png
+  - reports/figures/regions_S2.png
+  - reports/figures/regions_S3.png
+  - reports/figures/regions_S4.png
+  - reports/figures/regions_S5.png
+  - reports/figures/regions_S6.png
+  - reports/figures/regions_S7.png
+  - reports/figures/regions_L1.png
+  - reports/figures/regions_L2.png
+  - reports/figures/regions_L3.png
+  - reports/figures/regions_L4.png
+  - reports/figures/embedding_S1.png
+  - reports/figures/embedding_S2.png
+  - reports/figures/embedding_S3.png
+  - reports/figures/embedding_S4.png
+  - reports/figures/embedding_S5.png
+  - reports/figures/embedding_S6.png
+  - reports/figures/embedding_S7.png
+  - reports/figures/embedding_L1.png
+  - reports/figures/embedding_L2.png
+  - reports/figures/embedding_L3.png
+  - reports/figures/embedding_L4.png
