@@ -73,15 +73,42 @@ stages:
         - profile
       deps:
         - stages/explore.py
+        - stages/__init__.py
         - stages/_common.py
         - stages/_parallel.py
-        - datlan/config.py
-        - datlan/rng.py
-        - datlan/envs
+        - stages/repro.py
+        - datlan/__init__.py
+        - datlan/agents/__init__.py
+        - datlan/agents/gsl.py
+        - datlan/agents/initiation.py
+        - datlan/agents/options.py
         - datlan/agents/runner.py
-        - datlan/io
+        - datlan/agents/sarsa.py
+        - datlan/agents/scl.py
+        - datlan/config.py
+        - datlan/envs/__init__.py
+        - datlan/envs/combat.py
+        - datlan/envs/core.py
+        - datlan/envs/fourroom.py
+        - datlan/envs/layout.py
+        - datlan/envs/world.py
+        - datlan/features
+        - datlan/io/__init__.py
+        - datlan/io/atomic.py
+        - datlan/io/checksum.py
+        - datlan/io/errors.py
+        - datlan/io/jsonfile.py
+        - datlan/io/mcap.py
+        - datlan/io/models.py
+        - datlan/io/parquet.py
+        - datlan/io/schemas.py
+        - datlan/rng.py
+        - datlan/skills
+        - datlan/transfer/__init__.py
+        - datlan/transfer/knn.py
         - conf/config.yaml
         - conf/profile
+        - conf/agent/gsl.yaml
         - conf/env/${key}.yaml
         - conf/env/${item}_base.yaml
       outs:
@@ -97,11 +124,40 @@ stages:
         - profile
       deps:
         - stages/extract_skills.py
+        - stages/__init__.py
         - stages/_common.py
         - stages/_parallel.py
+        - stages/repro.py
+        - datlan/__init__.py
+        - datlan/agents/__init__.py
+        - datlan/agents/gsl.py
+        - datlan/agents/initiation.py
+        - datlan/agents/options.py
+        - datlan/agents/runner.py
+        - datlan/agents/sarsa.py
+        - datlan/agents/scl.py
         - datlan/config.py
+        - datlan/envs/__init__.py
+        - datlan/envs/combat.py
+        - datlan/envs/core.py
+        - datlan/envs/fourroom.py
+        - datlan/envs/layout.py
+        - datlan/envs/world.py
+        - datlan/features
+        - datlan/io/__init__.py
+        - datlan/io/atomic.py
+        - datlan/io/checksum.py
+        - datlan/io/errors.py
+        - datlan/io/graphs.py
+        - datlan/io/jsonfile.py
+        - datlan/io/mcap.py
+        - datlan/io/models.py
+        - datlan/io/parquet.py
+        - datlan/io/schemas.py
+        - datlan/rng.py
         - datlan/skills
-        - datlan/io
+        - datlan/transfer/__init__.py
+        - datlan/transfer/knn.py
         - conf/config.yaml
         - conf/profile
         - conf/agent/gsl.yaml
@@ -120,18 +176,37 @@ stages:
         - profile
       deps:
         - stages/learn_source.py
-        - stages/extract_skills.py
+        - stages/__init__.py
         - stages/_common.py
         - stages/_parallel.py
-        - datlan/config.py
-        - datlan/rng.py
-        - datlan/envs
-        - datlan/features
+        - stages/extract_skills.py
+        - stages/repro.py
+        - datlan/__init__.py
         - datlan/agents
+        - datlan/config.py
+        - datlan/envs/__init__.py
+        - datlan/envs/combat.py
+        - datlan/envs/core.py
+        - datlan/envs/fourroom.py
+        - datlan/envs/layout.py
+        - datlan/envs/world.py
+        - datlan/features
+        - datlan/io/__init__.py
+        - datlan/io/atomic.py
+        - datlan/io/checksum.py
+        - datlan/io/errors.py
+        - datlan/io/graphs.py
+        - datlan/io/jsonfile.py
+        - datlan/io/mcap.py
+        - datlan/io/models.py
+        - datlan/io/parquet.py
+        - datlan/io/schemas.py
+        - datlan/rng.py
         - datlan/skills
-        - datlan/io
+        - datlan/transfer
         - conf/config.yaml
         - conf/profile
+        - conf/agent/datlan_mf.yaml
         - conf/agent/gsl.yaml
         - conf/env/${key}.yaml
         - conf/env/${item}_base.yaml
@@ -149,19 +224,39 @@ stages:
         - profile
       deps:
         - stages/export_samples.py
+        - stages/__init__.py
         - stages/_common.py
         - stages/_parallel.py
+        - stages/repro.py
+        - datlan/__init__.py
+        - datlan/agents
         - datlan/config.py
-        - datlan/envs
+        - datlan/envs/__init__.py
+        - datlan/envs/combat.py
+        - datlan/envs/core.py
+        - datlan/envs/fourroom.py
+        - datlan/envs/layout.py
+        - datlan/envs/world.py
+        - datlan/features
+        - datlan/io/__init__.py
+        - datlan/io/atomic.py
+        - datlan/io/checksum.py
+        - datlan/io/errors.py
+        - datlan/io/jsonfile.py
+        - datlan/io/mcap.py
+        - datlan/io/models.py
+        - datlan/io/parquet.py
+        - datlan/io/schemas.py
+        - datlan/rng.py
+        - datlan/skills
         - datlan/transfer
-        - datlan/io
         - conf/config.yaml
         - conf/profile
+        - conf/agent
         - conf/scenario/${key}.yaml
         - conf/env/${item.source}.yaml
         - conf/env/${item.target}.yaml
         - conf/env/${item.family}_base.yaml
-        - conf/dann
         - ${paths.source}/${item.source}
         - ${paths.skills}/${item.source}
         - ${paths.explore}/${item.target}
@@ -177,15 +272,50 @@ stages:
         - profile
       deps:
         - stages/train_dann.py
+        - stages/__init__.py
         - stages/_common.py
         - stages/_parallel.py
+        - stages/repro.py
+        - datlan/__init__.py
+        - datlan/agents/__init__.py
+        - datlan/agents/gsl.py
+        - datlan/agents/initiation.py
+        - datlan/agents/options.py
+        - datlan/agents/runner.py
+        - datlan/agents/sarsa.py
+        - datlan/agents/scl.py
         - datlan/config.py
-        - datlan/transfer
-        - datlan/io
+        - datlan/envs/__init__.py
+        - datlan/envs/combat.py
+        - datlan/envs/core.py
+        - datlan/envs/fourroom.py
+        - datlan/envs/layout.py
+        - datlan/envs/world.py
+        - datlan/features
+        - datlan/io/__init__.py
+        - datlan/io/atomic.py
+        - datlan/io/checksum.py
+        - datlan/io/errors.py
+        - datlan/io/jsonfile.py
+        - datlan/io/mcap.py
+        - datlan/io/models.py
+        - datlan/io/parquet.py
+        - datlan/io/schemas.py
+        - datlan/rng.py
+        - datlan/skills
+        - datlan/transfer/__init__.py
+        - datlan/transfer/dann.py
+        - datlan/transfer/dann_config.py
+        - datlan/transfer/grl.py
+        - datlan/transfer/knn.py
+        - datlan/transfer/schedules.py
         - conf/config.yaml
         - conf/profile
-        - conf/scenario/${key}.yaml
         - conf/dann
+        - conf/scenario/${key}.yaml
+        - conf/env/${item.source}.yaml
+        - conf/env/${item.target}.yaml
+        - conf/env/${item.family}_base.yaml
         - ${paths.samples}/${key}
       outs:
         - ${paths.dann}/${key}
@@ -199,15 +329,47 @@ stages:
         - profile
       deps:
         - stages/filter_knn.py
+        - stages/__init__.py
         - stages/_common.py
         - stages/_parallel.py
+        - stages/repro.py
+        - datlan/__init__.py
+        - datlan/agents/__init__.py
+        - datlan/agents/gsl.py
+        - datlan/agents/initiation.py
+        - datlan/agents/options.py
+        - datlan/agents/runner.py
+        - datlan/agents/sarsa.py
+        - datlan/agents/scl.py
         - datlan/config.py
-        - datlan/transfer
-        - datlan/io
+        - datlan/envs/__init__.py
+        - datlan/envs/combat.py
+        - datlan/envs/core.py
+        - datlan/envs/fourroom.py
+        - datlan/envs/layout.py
+        - datlan/envs/world.py
+        - datlan/features
+        - datlan/io/__init__.py
+        - datlan/io/atomic.py
+        - datlan/io/checksum.py
+        - datlan/io/errors.py
+        - datlan/io/jsonfile.py
+        - datlan/io/mcap.py
+        - datlan/io/models.py
+        - datlan/io/parquet.py
+        - datlan/io/schemas.py
+        - datlan/rng.py
+        - datlan/skills
+        - datlan/transfer/__init__.py
+        - datlan/transfer/knn.py
+        - datlan/transfer/mapping.py
         - conf/config.yaml
         - conf/profile
-        - conf/scenario/${key}.yaml
         - conf/knn
+        - conf/scenario/${key}.yaml
+        - conf/env/${item.source}.yaml
+        - conf/env/${item.target}.yaml
+        - conf/env/${item.family}_base.yaml
         - ${paths.samples}/${key}
         - ${paths.dann}/${key}
       outs:
@@ -222,24 +384,48 @@ stages:
         - profile
       deps:
         - stages/learn_baselines.py
-        - stages/extract_skills.py
+        - stages/__init__.py
         - stages/_common.py
         - stages/_parallel.py
+        - stages/extract_skills.py
+        - stages/repro.py
+        - datlan/__init__.py
+        - datlan/agents/__init__.py
+        - datlan/agents/gsl.py
+        - datlan/agents/initiation.py
+        - datlan/agents/options.py
+        - datlan/agents/runner.py
+        - datlan/agents/sarsa.py
+        - datlan/agents/scl.py
         - datlan/config.py
-        - datlan/rng.py
-        - datlan/envs
+        - datlan/envs/__init__.py
+        - datlan/envs/combat.py
+        - datlan/envs/core.py
+        - datlan/envs/fourroom.py
+        - datlan/envs/layout.py
+        - datlan/envs/world.py
         - datlan/features
-        - datlan/agents
+        - datlan/io/__init__.py
+        - datlan/io/atomic.py
+        - datlan/io/checksum.py
+        - datlan/io/errors.py
+        - datlan/io/graphs.py
+        - datlan/io/jsonfile.py
+        - datlan/io/mcap.py
+        - datlan/io/models.py
+        - datlan/io/parquet.py
+        - datlan/io/schemas.py
+        - datlan/rng.py
         - datlan/skills
-        - datlan/io
+        - datlan/transfer/__init__.py
+        - datlan/transfer/knn.py
         - conf/config.yaml
         - conf/profile
-        - conf/scenario
-        - conf/agent/sarsa.yaml
         - conf/agent/gsl.yaml
+        - conf/agent/sarsa.yaml
         - conf/agent/scl.yaml
-        - conf/env/${key}.yaml
-        - conf/env/${item}_base.yaml
+        - conf/env
+        - conf/scenario
         - ${paths.skills}/${key}
       outs:
         - ${paths.baselines}/${key}
@@ -253,26 +439,40 @@ stages:
         - profile
       deps:
         - stages/learn_target.py
-        - stages/export_samples.py
+        - stages/__init__.py
         - stages/_common.py
         - stages/_parallel.py
-        - datlan/config.py
-        - datlan/rng.py
-        - datlan/envs
-        - datlan/features
+        - stages/export_samples.py
+        - stages/repro.py
+        - datlan/__init__.py
         - datlan/agents
+        - datlan/config.py
+        - datlan/envs/__init__.py
+        - datlan/envs/combat.py
+        - datlan/envs/core.py
+        - datlan/envs/fourroom.py
+        - datlan/envs/layout.py
+        - datlan/envs/world.py
+        - datlan/features
+        - datlan/io/__init__.py
+        - datlan/io/atomic.py
+        - datlan/io/checksum.py
+        - datlan/io/errors.py
+        - datlan/io/jsonfile.py
+        - datlan/io/mcap.py
+        - datlan/io/models.py
+        - datlan/io/parquet.py
+        - datlan/io/schemas.py
+        - datlan/rng.py
         - datlan/skills
         - datlan/transfer
-        - datlan/io
         - conf/config.yaml
         - conf/profile
+        - conf/agent
         - conf/scenario/${key}.yaml
         - conf/env/${item.source}.yaml
         - conf/env/${item.target}.yaml
         - conf/env/${item.family}_base.yaml
-        - conf/agent/gsl.yaml
-        - conf/agent/datlan_mf.yaml
-        - conf/agent/datlan_tf.yaml
         - ${paths.explore}/${item.target}
         - ${paths.skills}/${item.source}
         - ${paths.source}/${item.source}
@@ -291,17 +491,47 @@ stages:
         - profile
       deps:
         - stages/compute_metrics.py
+        - stages/__init__.py
         - stages/_common.py
+        - stages/repro.py
+        - datlan/__init__.py
+        - datlan/agents/__init__.py
+        - datlan/agents/gsl.py
+        - datlan/agents/initiation.py
+        - datlan/agents/options.py
+        - datlan/agents/runner.py
+        - datlan/agents/sarsa.py
+        - datlan/agents/scl.py
         - datlan/config.py
+        - datlan/envs/__init__.py
+        - datlan/envs/combat.py
+        - datlan/envs/core.py
+        - datlan/envs/fourroom.py
+        - datlan/envs/layout.py
+        - datlan/envs/planning.py
+        - datlan/envs/world.py
+        - datlan/features
+        - datlan/io/__init__.py
+        - datlan/io/atomic.py
+        - datlan/io/checksum.py
+        - datlan/io/errors.py
+        - datlan/io/jsonfile.py
+        - datlan/io/mcap.py
+        - datlan/io/models.py
+        - datlan/io/parquet.py
+        - datlan/io/schemas.py
         - datlan/metrics
-        - datlan/envs
-        - datlan/io
+        - datlan/rng.py
+        - datlan/skills
+        - datlan/transfer/__init__.py
+        - datlan/transfer/knn.py
         - conf/config.yaml
         - conf/profile
+        - conf/metrics
         - conf/scenario/${key}.yaml
+        - conf/env/${item.source}.yaml
         - conf/env/${item.target}.yaml
         - conf/env/${item.family}_base.yaml
-        - conf/metrics
         - ${paths.target}/${key}
         - ${paths.baselines}/${item.target}
       outs:
@@ -315,19 +545,54 @@ stages:
       - profile
     deps:
       - stages/report.py
+      - stages/__init__.py
       - stages/_common.py
+      - stages/repro.py
+      - datlan/__init__.py
+      - datlan/agents/__init__.py
+      - datlan/agents/gsl.py
+      - datlan/agents/initiation.py
+      - datlan/agents/options.py
+      - datlan/agents/runner.py
+      - datlan/agents/sarsa.py
+      - datlan/agents/scl.py
       - datlan/config.py
-      - datlan/envs
+      - datlan/envs/__init__.py
+      - datlan/envs/combat.py
+      - datlan/envs/core.py
+      - datlan/envs/fourroom.py
+      - datlan/envs/layout.py
+      - datlan/envs/rooms.py
+      - datlan/envs/world.py
+      - datlan/features
+      - datlan/io/__init__.py
+      - datlan/io/atomic.py
+      - datlan/io/checksum.py
+      - datlan/io/errors.py
+      - datlan/io/figures.py
+      - datlan/io/jsonfile.py
+      - datlan/io/mcap.py
+      - datlan/io/models.py
+      - datlan/io/parquet.py
+      - datlan/io/schemas.py
       - datlan/metrics
-      - datlan/plots
+      - datlan/plots/__init__.py
+      - datlan/plots/curves.py
+      - datlan/plots/embedding.py
+      - datlan/plots/maps.py
+      - datlan/plots/shares.py
+      - datlan/plots/style.py
       - datlan/report
-      - datlan/io
+      - datlan/rng.py
+      - datlan/skills
+      - datlan/transfer/__init__.py
+      - datlan/transfer/knn.py
       - conf/config.yaml
       - conf/profile
-      - conf/scenario
       - conf/env
       - conf/metrics
       - conf/report
+      - conf/scenario
       - ${paths.metrics}
       - ${paths.skills}
       - ${paths.samples}
