@@ -110,7 +110,7 @@ def main(argv: list[str] | None = None) -> int:
                              f"sets {WORKERS_VARIABLE}")
     args, dvc_args = parser.parse_known_args(argv)
     logging.basicConfig(level=logging.INFO, format="%(message)s")
-    start = time.perf_counter()
+    start, started = time.perf_counter(), time.time()
     named = current_profile()
     profile = args.profile or named
     if profile is None:
@@ -139,7 +139,7 @@ def main(argv: list[str] | None = None) -> int:
         print(INTERRUPTED, file=sys.stderr)
         return 130
     wall = time.perf_counter() - start
-    for line in summary(profile, code, wall, _reports_folder(profile)):
+    for line in summary(profile, code, wall, _reports_folder(profile), since=started):
         log.info("%s", line)
     return code
 
@@ -172,7 +172,7 @@ def claims_held(reports: Path) -> tuple[int, int] | None:
     return None
 
 
-def summary(profile: str, code: int, wall: float, reports: Path) -> list[str]:
+def summary(profile: str, code: int, wall: float, reports: Path, since: float | None = None) -> list[str]:
     """The lines ``make repro`` ends with: profile, exit status, wall time, claims held, the report.
 
     Parameters
@@ -185,6 +185,9 @@ def summary(profile: str, code: int, wall: float, reports: Path) -> list[str]:
         Seconds since ``make repro`` started (the config check included).
     reports : Path
         The report's folder (``paths.reports``); read after the run.
+    since : float, optional
+        When the run started (``time.time()``): a report older than that was not made by this
+        run (it was up to date, or not among the run's targets), and the summary says so.
     """
     page = reports / "README.md"
     lines = [f"make repro: profile {profile}, dvc repro exited with {code}; wall time {wall:.0f} s ({_minutes(wall)})"]
@@ -193,7 +196,10 @@ def summary(profile: str, code: int, wall: float, reports: Path) -> list[str]:
         lines.append(f"claims: no report in {reports}/ (the report stage did not run)")
     else:
         held, checked = claims
-        lines.append(f"claims: {held} of {checked} claim checks held on the means over seeds")
+        older = since is not None and page.is_file() and page.stat().st_mtime < since
+        lines.append(f"claims: {held} of {checked} claim checks held on the means over seeds"
+                     + (" (the report was not remade by this run: up to date, or not among its targets)"
+                        if older else ""))
     if page.is_file():
         lines.append(f"report: {page.resolve()} (tables, figures, which claims held)")
     return lines

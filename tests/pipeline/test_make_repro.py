@@ -121,6 +121,11 @@ def test_the_summary_names_profile_wall_time_claims_and_the_report(tmp_path):
     assert lines == ["make repro: profile smoke, dvc repro exited with 0; wall time 125 s (2 min 5 s)",
                      "claims: 18 of 61 claim checks held on the means over seeds",
                      f"report: {reports.resolve() / 'README.md'} (tables, figures, which claims held)"]
+    made = (reports / "README.md").stat().st_mtime
+    assert repro.summary("smoke", 0, 1, reports, since=made - 1)[1] == lines[1]  # this run's report
+    assert repro.summary("smoke", 0, 1, reports, since=made + 1)[1] == (
+        "claims: 18 of 61 claim checks held on the means over seeds (the report was not remade by this run: "
+        "up to date, or not among its targets)")
     (reports / "metrics.json").write_text('{"S1": {"claims_held": 1}, "claims": {"held": 7, "checked": 60}}')
     assert repro.claims_held(reports) == (7, 60)  # the curated metrics first, when the report writes them
 
@@ -131,9 +136,14 @@ def test_the_summary_says_when_there_is_no_report(tmp_path):
         f"claims: no report in {tmp_path / 'reports'}/ (the report stage did not run)"]
 
 
-def test_make_repro_ends_with_the_summary_of_the_report_it_made(fake_dvc, tmp_path, caplog):
-    (tmp_path / "reports").mkdir()
-    (tmp_path / "reports" / "README.md").write_text(PAGE)
+def test_make_repro_ends_with_the_summary_of_the_report_it_made(fake_dvc, tmp_path, caplog, monkeypatch):
+    class MakesTheReport(repro.subprocess.Popen):  # the stand-in dvc repro, writing reports/ as it runs
+        def wait(self):
+            (tmp_path / "reports").mkdir()
+            (tmp_path / "reports" / "README.md").write_text(PAGE)
+            return 0
+
+    monkeypatch.setattr(repro.subprocess, "Popen", MakesTheReport)
     with caplog.at_level(logging.INFO, logger="stages.repro"):
         assert repro.main([]) == 0
     messages = [r.getMessage() for r in caplog.records]
