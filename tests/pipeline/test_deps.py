@@ -188,13 +188,21 @@ def _covers(entries: list[str], file: str) -> bool:
 @pytest.mark.skipif(not DVC_BIN.exists(), reason="dvc is not installed in this venv")
 def test_dvc_status_flags_exactly_the_stages_that_import_an_edited_module(tmp_path):
     """In a copy, a dvc.lock is written for placeholder outputs (``dvc commit``, no stage runs);
-    appending a comment to one datlan module then makes ``dvc status`` flag exactly the stage
-    instances whose computed deps hold it."""
+    appending a comment to one datlan module then makes ``dvc status`` flag exactly the stages
+    whose computed deps hold it. The copy's ``foreach`` lists keep one scenario's chain (its two
+    environments): every instance of a stage has the same code deps, and DVC costs about 0.5 s
+    of CPU per stage instance (the whole DAG: about 60 s)."""
     copy = tmp_path / "repo"
     copy.mkdir()
     copy_tracked(ROOT, copy)
-    shutil.copy2(ROOT / "dvc.yaml", copy / "dvc.yaml")
-    dvc = yaml.safe_load((copy / "dvc.yaml").read_text())
+    dvc = yaml.safe_load((ROOT / "dvc.yaml").read_text())
+    lists = next(entry for entry in dvc["vars"] if isinstance(entry, dict))
+    scenario, chain = next(iter(lists["scenarios"].items()))
+    for key in ("envs", "sources", "targets"):
+        lists[key] = {k: v for k, v in lists[key].items() if k in (chain["source"], chain["target"])}
+        assert lists[key], key
+    lists["scenarios"] = {scenario: chain}
+    (copy / "dvc.yaml").write_text(yaml.safe_dump(dvc, sort_keys=False))
     paths = yaml.safe_load((copy / "conf/paths/default.yaml").read_text())["paths"]
     for name, stage in dvc["stages"].items():
         body = stage.get("do", stage)
@@ -220,7 +228,8 @@ def test_dvc_status_flags_exactly_the_stages_that_import_an_edited_module(tmp_pa
     assert json.loads(run(str(DVC_BIN), "status", "--json")) == {}
 
     edited = "datlan/transfer/mapping.py"
-    computed = deps.computed(copy)
+    computed = deps.computed(copy)  # the copy's deps lists are the committed ones
+    assert deps.check(copy) == []
     expected = {i for name, entries in computed.items() if _covers(entries, edited) for i in _instances(dvc, name)}
     every = {i for name in dvc["stages"] for i in _instances(dvc, name)}
     assert expected and expected < every  # the edit must tell some stages from others
