@@ -9,7 +9,10 @@ A stage module defines ``run(stage: Stage) -> None`` and ends with
    listing the available ones);
 3. the composed config is validated into :class:`datlan.config.ExperimentConfig` before any
    work starts;
-4. ``run`` gets a :class:`Stage`: the validated config, the environment or scenario it works on,
+4. a command-line value that the profile's ``env_overrides`` would replace is refused
+   (:func:`datlan.config.check_shadowed_overrides`), and so is a profile other than the one
+   ``params.yaml`` names when the output is a DVC-tracked folder (:func:`check_profile`);
+5. ``run`` gets a :class:`Stage`: the validated config, the environment or scenario it works on,
    its seeds, a logger, and helpers to read upstream artifacts (a missing or corrupt file fails
    naming the file and the stage that makes it) and to write this stage's output folder as a
    whole (a stage killed halfway leaves no partial output).
@@ -78,6 +81,7 @@ __all__ = [
     "available",
     "check_profile",
     "compose",
+    "current_profile",
     "progress",
     "run_stage",
     "stage_main",
@@ -827,6 +831,17 @@ def stage_output(stage: Stage) -> Path | None:
 PARAMS_FILE = "params.yaml"
 
 
+def current_profile(params_file: Path = Path(PARAMS_FILE)) -> str | None:
+    """The profile ``params_file`` names, or ``None`` if it names none (or does not exist)."""
+    if not params_file.exists():
+        return None
+    for line in params_file.read_text(encoding="utf-8").splitlines():
+        key, sep, value = line.partition(":")
+        if sep and key.strip() == "profile" and not line.startswith((" ", "#")):
+            return value.split("#", 1)[0].strip() or None
+    return None
+
+
 def check_profile(stage: Stage, profile: str | None) -> None:
     """Refuse to write a DVC-tracked output under another profile than ``params.yaml``'s.
 
@@ -848,8 +863,6 @@ def check_profile(stage: Stage, profile: str | None) -> None:
     OutputError
         Naming this run's profile, ``params.yaml``'s, the output folder and the ways out.
     """
-    from stages.repro import current_profile
-
     target = stage_output(stage)
     repo = Path(stage.repo).resolve()
     if profile is None or target is None or not _inside(target, repo):

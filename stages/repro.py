@@ -34,7 +34,7 @@ from pathlib import Path
 
 from datlan.config import ConfigError
 from datlan.io import write_text
-from stages._common import INTERRUPTED, QUIET_INTERRUPT, available, compose
+from stages._common import INTERRUPTED, QUIET_INTERRUPT, available, compose, current_profile
 
 __all__ = ["PARAMS_FILE", "WORKERS_VARIABLE", "current_profile", "set_profile", "check_configs", "claims_held",
            "summary", "main"]
@@ -51,17 +51,6 @@ _HEADER = (
 
 #: The environment variable conf/workers/default.yaml reads the worker count from.
 WORKERS_VARIABLE = "DATLAN_WORKERS"
-
-
-def current_profile(params_file: Path = PARAMS_FILE) -> str | None:
-    """The profile ``params_file`` names, or ``None`` if it names none (or does not exist)."""
-    if not params_file.exists():
-        return None
-    for line in params_file.read_text(encoding="utf-8").splitlines():
-        key, sep, value = line.partition(":")
-        if sep and key.strip() == "profile" and not line.startswith((" ", "#")):
-            return value.split("#", 1)[0].strip() or None
-    return None
 
 
 def set_profile(name: str, params_file: Path = PARAMS_FILE) -> bool:
