@@ -76,7 +76,6 @@ stages:
         - stages/__init__.py
         - stages/_common.py
         - stages/_parallel.py
-        - stages/repro.py
         - datlan/__init__.py
         - datlan/agents/__init__.py
         - datlan/agents/gsl.py
@@ -127,7 +126,6 @@ stages:
         - stages/__init__.py
         - stages/_common.py
         - stages/_parallel.py
-        - stages/repro.py
         - datlan/__init__.py
         - datlan/agents/__init__.py
         - datlan/agents/gsl.py
@@ -180,7 +178,6 @@ stages:
         - stages/_common.py
         - stages/_parallel.py
         - stages/extract_skills.py
-        - stages/repro.py
         - datlan/__init__.py
         - datlan/agents
         - datlan/config.py
@@ -227,7 +224,6 @@ stages:
         - stages/__init__.py
         - stages/_common.py
         - stages/_parallel.py
-        - stages/repro.py
         - datlan/__init__.py
         - datlan/agents
         - datlan/config.py
@@ -275,7 +271,6 @@ stages:
         - stages/__init__.py
         - stages/_common.py
         - stages/_parallel.py
-        - stages/repro.py
         - datlan/__init__.py
         - datlan/agents/__init__.py
         - datlan/agents/gsl.py
@@ -332,7 +327,6 @@ stages:
         - stages/__init__.py
         - stages/_common.py
         - stages/_parallel.py
-        - stages/repro.py
         - datlan/__init__.py
         - datlan/agents/__init__.py
         - datlan/agents/gsl.py
@@ -388,7 +382,6 @@ stages:
         - stages/_common.py
         - stages/_parallel.py
         - stages/extract_skills.py
-        - stages/repro.py
         - datlan/__init__.py
         - datlan/agents/__init__.py
         - datlan/agents/gsl.py
@@ -443,7 +436,6 @@ stages:
         - stages/_common.py
         - stages/_parallel.py
         - stages/export_samples.py
-        - stages/repro.py
         - datlan/__init__.py
         - datlan/agents
         - datlan/config.py
@@ -493,7 +485,6 @@ stages:
         - stages/compute_metrics.py
         - stages/__init__.py
         - stages/_common.py
-        - stages/repro.py
         - datlan/__init__.py
         - datlan/agents/__init__.py
         - datlan/agents/gsl.py
@@ -547,7 +538,6 @@ stages:
       - stages/report.py
       - stages/__init__.py
       - stages/_common.py
-      - stages/repro.py
       - datlan/__init__.py
       - datlan/agents/__init__.py
       - datlan/agents/gsl.py

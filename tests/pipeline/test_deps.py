@@ -14,6 +14,7 @@ from pathlib import Path
 import pytest
 import yaml
 
+from datlan.config import ALWAYS_READ
 from stages import deps
 from tests.pipeline.fresh_copy import copy_tracked
 
@@ -123,7 +124,7 @@ def test_static_imports_cover_what_a_stage_loads():
                                     check=True).stdout.split())
         assert module in loaded and "datlan.config" in loaded
         missing = loaded - deps.module_deps(module, ROOT, {"datlan.config": deps._lazy_config_modules(
-            set(reads) | {"profile", "paths", "env", "scenario", "workers"}, ROOT)})
+            set(reads) | set(ALWAYS_READ), ROOT)})
         assert not missing, f"{module} loads {sorted(missing)}, which the static analysis missed"
 
 
