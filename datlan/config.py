@@ -158,8 +158,9 @@ class ProfileConfig:
     n_episodes : int
         Learning episodes per run, the random exploration episodes included (paper: 1000).
     replay_seeds : int
-        The evaluation episodes of the first ``replay_seeds`` seeds are logged to MCAP as
-        full trajectories; every seed's returns and steps are in the parquet table.
+        The random exploration and the evaluation episodes of the first ``replay_seeds``
+        seeds are logged to MCAP step by step; every seed's transitions, returns and steps
+        are in the parquet tables.
     env_overrides : dict
         Per world kind (``fourroom``, ``combat``), values that replace the environment configs'
         own in every world of that kind (e.g. a shorter episode cap for a quick profile).

@@ -11,8 +11,9 @@ Reads
     conf/env/<env>.yaml, the number of random episodes (conf/agent/gsl.yaml).
 Writes ``<paths.explore>/<env>/``
     ``transitions.parquet`` (schema ``exploration_transitions``, every seed),
-    ``trajectories.mcap`` (one ``exploration_step`` message per transition, on topic
-    ``/explore/<env>/seed_<seed>``, the episodes one after the other, one second per step).
+    ``trajectories.mcap`` (one ``exploration_step`` message per transition of the first
+    ``profile.replay_seeds`` seeds, on topic ``/explore/<env>/seed_<seed>``, the episodes one
+    after the other, one second per step).
 """
 
 from __future__ import annotations
@@ -75,8 +76,9 @@ def run(stage: Stage) -> None:
     metadata = stage.metadata(env=env.name)
     with stage.output(f"{stage.cfg.paths.explore}/{env.name}") as out:
         write_table(out / TRANSITIONS, transitions_table(runs), "exploration_transitions", metadata=metadata)
+        replay = stage.seeds[: stage.cfg.profile.replay_seeds]  # every seed's steps are in the table
         with McapWriter(out / TRAJECTORIES, metadata=metadata) as log:
-            for transitions in runs:
+            for transitions in (t for t in runs if len(t) and int(t.seed[0]) in replay):
                 channel = topic("explore", env.name, f"seed_{int(transitions.seed[0])}")
                 for message in step_messages(transitions):  # index: the step counted over the episodes
                     log.write(channel, "exploration_step", message)

@@ -25,7 +25,9 @@ def test_explore_log_holds_the_transitions_step_by_step(tmp_path, monkeypatch):
     explore.run(stage)
     folder = tmp_path / "data" / "explore" / "game1"
     table = read_frame(folder / TRANSITIONS, "exploration_transitions")
-    seeds = sorted(table["seed"].unique())
+    assert sorted(table["seed"].unique()) == [0, 1]  # the table holds every seed, the log the replay seed
+    table = table[table["seed"] == 0]
+    seeds = [0]  # profile.replay_seeds: 1
     info = mcap_info(folder / TRAJECTORIES)
     assert info.topics == {f"/explore/game1/seed_{s}": {"schema": "exploration_step", "messages": int((table["seed"] == s).sum())}
                            for s in seeds}
