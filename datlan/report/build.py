@@ -180,9 +180,9 @@ def headline_metrics(
     Per scenario of the run: ``interactions_pct_of_sarsa.<agent>`` (the share of the reference
     agent's interactions to convergence, percent, learned runs) for ``headline.share_agents``,
     ``learned_share.<agent>`` (share of seeds that learned, 0-1) for ``headline.learned_agents``,
-    ``jumpstart`` of ``headline.transfer_agent``, ``claims_held`` and ``claims_checked`` (claim
-    checks of that scenario that held / that this run could check). A top-level ``claims``
-    gives the totals. Undefined values are ``null``.
+    ``jumpstart`` of ``headline.transfer_agent`` and ``claims_held`` (claim checks of that
+    scenario that held). A top-level ``claims`` gives the totals held and checked (checkable on
+    this run's data). Undefined values are ``null``.
     """
     spec = config.headline
     share = shares.set_index(["scenario", "agent"])["share"] if not shares.empty else pd.Series(dtype=float)
@@ -196,7 +196,6 @@ def headline_metrics(
         }
         mine = [o for o in outcomes if o.scenario == scenario]
         entry["claims_held"] = sum(o.ours == HOLDS for o in mine)
-        entry["claims_checked"] = sum(o.ours != UNKNOWN for o in mine)
         result[scenario] = entry
     checked = [o for o in outcomes if o.scenario in result]
     result["claims"] = {"held": sum(o.ours == HOLDS for o in checked),

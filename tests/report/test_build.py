@@ -59,12 +59,11 @@ def test_metrics_json_and_dvc_curves(report, run):
     curves, _ = run
     blob = json.loads(report.texts["metrics.json"])
     assert set(blob) == {f"S{i}" for i in range(1, 8)} | {"claims"}
-    assert set(blob["S1"]) == {"interactions_pct_of_sarsa", "learned_share", "jumpstart", "claims_held",
-                               "claims_checked"}
+    assert set(blob["S1"]) == {"interactions_pct_of_sarsa", "learned_share", "jumpstart", "claims_held"}
     assert set(blob["S1"]["interactions_pct_of_sarsa"]) == {"gsl", "datlan_mf"}
     assert blob["S1"]["learned_share"] == {"datlan_mf": 1.0}  # every synthetic Four Room run learned
     assert blob["claims"]["held"] == sum(blob[f"S{i}"]["claims_held"] for i in range(1, 8))
-    assert sum(1 for _ in _leaves(blob)) <= 8 * 7  # curated: a few numbers per scenario
+    assert sum(1 for _ in _leaves(blob)) == 5 * 7 + 2  # curated: five numbers per scenario and two totals
     header = report.texts["plots/return_S5.csv"].splitlines()[0].split(",")
     assert header == ["episode", "datlan_mf", "datlan_tf", "gsl", "sarsa", "scl"]
     assert len(report.texts["plots/steps_S1.csv"].splitlines()) == 1 + curves["episode"].nunique()
@@ -138,9 +137,9 @@ def test_headline_metrics_from_a_hand_made_table(report_config):
     blob = headline_metrics(summary, shares, outcomes, report_config)
     assert blob == {
         "S1": {"interactions_pct_of_sarsa": {"gsl": None, "datlan_mf": 25.0}, "learned_share": {"datlan_mf": 0.5},
-               "jumpstart": 12.5, "claims_held": 1, "claims_checked": 2},
+               "jumpstart": 12.5, "claims_held": 1},
         "S2": {"interactions_pct_of_sarsa": {"gsl": None, "datlan_mf": None}, "learned_share": {"datlan_mf": 0.0},
-               "jumpstart": None, "claims_held": 1, "claims_checked": 1},
+               "jumpstart": None, "claims_held": 1},
         "claims": {"held": 2, "checked": 3},
     }
 
