@@ -1,7 +1,7 @@
 # @package _global_
-# What plain `make repro` and `dvc repro` run: the largest profile that finishes within 30
-# minutes on the reference machine (2 shared cores). The paper profile does not (README,
-# "Profiles and wall times"), so this is the medium one; run the paper grid with
-# `make repro PROFILE=paper`.
+# What plain `make repro` and `dvc repro` run, and what the committed reports/ and dvc.lock
+# hold: the paper's grid (30 seeds x 1000 episodes; the large set at 5 seeds). Its measured wall
+# time on the reference machine (2 cores) is in README, "Profiles and wall times"; `make repro
+# PROFILE=medium` (5 x 300) is the quick look.
 defaults:
-  - medium
+  - paper

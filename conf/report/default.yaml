@@ -109,6 +109,8 @@ headline:
   share_agents: [gsl, datlan_mf]
   learned_agents: [datlan_mf]
   transfer_agent: datlan_mf
+  # The paper's grid: 7 x 5 + 2 values; the large set's numbers (L1-L4) stay in the tables.
+  scenarios: [S1, S2, S3, S4, S5, S6, S7]
 
 # Folders inside reports/, as README.md links them: figures (PNG, SVG), tables (markdown, CSV,
 # LaTeX), and the small CSV curves that `dvc plots show` renders.

@@ -181,14 +181,16 @@ def headline_metrics(
     agent's interactions to convergence, percent, learned runs) for ``headline.share_agents``,
     ``learned_share.<agent>`` (share of seeds that learned, 0-1) for ``headline.learned_agents``,
     ``jumpstart`` of ``headline.transfer_agent`` and ``claims_held`` (claim checks of that
-    scenario that held). A top-level ``claims`` gives the totals held and checked (checkable on
-    this run's data). Undefined values are ``null``.
+    scenario that held), for the scenarios of ``headline.scenarios`` (empty: all). A top-level
+    ``claims`` gives the totals held and checked over those scenarios (checkable on this run's
+    data). Undefined values are ``null``.
     """
     spec = config.headline
     share = shares.set_index(["scenario", "agent"])["share"] if not shares.empty else pd.Series(dtype=float)
     means = summary.set_index(["scenario", "agent", "metric"])["mean"]
     result: dict = {}
-    for scenario in sorted(summary["scenario"].unique()):
+    listed = [s for s in sorted(summary["scenario"].unique()) if not spec.scenarios or s in spec.scenarios]
+    for scenario in listed:
         entry: dict = {
             "interactions_pct_of_sarsa": {a: _number(share.get((scenario, a), np.nan)) for a in spec.share_agents},
             "learned_share": {a: _number(means.get((scenario, a, "learned"), np.nan)) for a in spec.learned_agents},

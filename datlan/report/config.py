@@ -198,15 +198,19 @@ class HeadlineSpec:
         Agents whose share of learned seeds is given.
     transfer_agent : str
         The agent whose jumpstart is given.
+    scenarios : tuple of str
+        The scenarios listed (empty: every scenario of the run); the others' numbers stay in
+        the tables.
     """
 
     share_agents: tuple[str, ...] = ("gsl", "datlan_mf")
     learned_agents: tuple[str, ...] = ("datlan_mf",)
     transfer_agent: str = "datlan_mf"
+    scenarios: tuple[str, ...] = ()
 
     @classmethod
     def from_mapping(cls, values: Mapping[str, Any]) -> HeadlineSpec:
-        _check_keys(values, ("share_agents", "learned_agents", "transfer_agent"), "report.headline")
+        _check_keys(values, ("share_agents", "learned_agents", "transfer_agent", "scenarios"), "report.headline")
         return cls(**{k: (tuple(v) if isinstance(v, (list, tuple)) else str(v)) for k, v in values.items()})
 
 

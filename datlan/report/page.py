@@ -25,17 +25,32 @@ class RunDescription:
     agents: tuple[str, ...]
     seeds: tuple[int, ...]
     episodes: tuple[int, ...]  # distinct run lengths
+    #: (scenarios, their seeds) per distinct seed set, the largest set first: a profile may run a
+    #: world set at fewer seeds (``profile.max_seeds``).
+    seed_groups: tuple[tuple[tuple[str, ...], tuple[int, ...]], ...] = ()
 
 
 def describe_run(curves: pd.DataFrame) -> RunDescription:
     """Read the run's extent off its learning curves."""
     lengths = curves.groupby(["scenario", "agent", "seed"])["episode"].nunique()
+    by_seeds: dict[tuple[int, ...], list[str]] = {}
+    for scenario, seeds in curves.groupby("scenario")["seed"]:
+        by_seeds.setdefault(tuple(int(s) for s in sorted(seeds.unique())), []).append(str(scenario))
     return RunDescription(
         scenarios=tuple(sorted(curves["scenario"].unique())),
         agents=tuple(sorted(curves["agent"].unique())),
         seeds=tuple(int(s) for s in sorted(curves["seed"].unique())),
         episodes=tuple(int(n) for n in sorted(lengths.unique())),
+        seed_groups=tuple((tuple(sorted(names)), seeds)
+                          for seeds, names in sorted(by_seeds.items(), key=lambda kv: (-len(kv[0]), kv[0]))),
     )
+
+
+def _seeds_line(run: RunDescription) -> str:
+    if len(run.seed_groups) <= 1:
+        return f"- Seeds: {len(run.seeds)} ({_range(run.seeds)})"
+    return "- Seeds: " + "; ".join(f"{len(seeds)} ({_range(seeds)}) in {', '.join(names)}"
+                                   for names, seeds in run.seed_groups)
 
 
 @dataclass(frozen=True)
@@ -137,7 +152,7 @@ def report_page(
         "",
         f"- Scenarios: {', '.join(run.scenarios) or 'none'}",
         f"- Agents: {', '.join(run.agents) or 'none'}",
-        f"- Seeds: {len(run.seeds)} ({_range(run.seeds)})",
+        _seeds_line(run),
         f"- Learning episodes per run: {', '.join(str(e) for e in run.episodes) or 'none'}",
         f"- Metric definitions: [{metrics_doc}]({metrics_doc})",
         "",

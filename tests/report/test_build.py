@@ -142,6 +142,10 @@ def test_headline_metrics_from_a_hand_made_table(report_config):
                "jumpstart": None, "claims_held": 1},
         "claims": {"held": 2, "checked": 3},
     }
+    import dataclasses
+
+    only_s2 = dataclasses.replace(report_config, headline=dataclasses.replace(report_config.headline, scenarios=("S2",)))
+    assert headline_metrics(summary, shares, outcomes, only_s2) == {"S2": blob["S2"], "claims": {"held": 1, "checked": 1}}
 
 
 def test_share_error_bars_bracket_the_share(run, metrics_config):
