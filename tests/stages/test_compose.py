@@ -67,7 +67,7 @@ def test_misspelt_command_line_key_is_refused_before_composing(overrides, messag
         (["scenario=S1", "profile.n_seeds=0"], "config key 'profile.n_seeds' must be >= 1, got 0"),
         (["scenario=S1", "knn.k=0"], "config key 'knn.k' must be >= 1, got 0"),
         (["env=env1", "profile=paper", "env.max_steps=-1"], "config key 'env.max_steps' must be >= 1, got -1"),
-        (["env=env1", "profile.env_overrides.fourroom.max_steps=-1"], "config key 'env.max_steps' must be >= 1, got -1"),
+        (["env=env1", "profile=medium", "profile.env_overrides.fourroom.max_steps=-1"], "config key 'env.max_steps' must be >= 1, got -1"),
         (["scenario=S1", "+dann.epochs=3"], "unknown config key 'dann.epochs'"),
         (["scenario=S1", "agents.gsl.n_random_episodes=5"], "n_random_episodes must be equal for gsl, datlan_mf and datlan_tf"),
     ],
