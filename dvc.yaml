@@ -77,34 +77,14 @@ stages:
         - stages/_common.py
         - stages/_parallel.py
         - datlan/__init__.py
-        - datlan/agents/__init__.py
-        - datlan/agents/gsl.py
-        - datlan/agents/initiation.py
-        - datlan/agents/options.py
-        - datlan/agents/runner.py
-        - datlan/agents/sarsa.py
-        - datlan/agents/scl.py
+        - datlan/agents
         - datlan/config.py
-        - datlan/envs/__init__.py
-        - datlan/envs/combat.py
-        - datlan/envs/core.py
-        - datlan/envs/fourroom.py
-        - datlan/envs/layout.py
-        - datlan/envs/world.py
+        - datlan/envs
         - datlan/features
-        - datlan/io/__init__.py
-        - datlan/io/atomic.py
-        - datlan/io/checksum.py
-        - datlan/io/errors.py
-        - datlan/io/jsonfile.py
-        - datlan/io/mcap.py
-        - datlan/io/models.py
-        - datlan/io/parquet.py
-        - datlan/io/schemas.py
+        - datlan/io
         - datlan/rng.py
         - datlan/skills
-        - datlan/transfer/__init__.py
-        - datlan/transfer/knn.py
+        - datlan/transfer
         - conf/config.yaml
         - conf/profile
         - conf/agent/gsl.yaml
@@ -127,35 +107,14 @@ stages:
         - stages/_common.py
         - stages/_parallel.py
         - datlan/__init__.py
-        - datlan/agents/__init__.py
-        - datlan/agents/gsl.py
-        - datlan/agents/initiation.py
-        - datlan/agents/options.py
-        - datlan/agents/runner.py
-        - datlan/agents/sarsa.py
-        - datlan/agents/scl.py
+        - datlan/agents
         - datlan/config.py
-        - datlan/envs/__init__.py
-        - datlan/envs/combat.py
-        - datlan/envs/core.py
-        - datlan/envs/fourroom.py
-        - datlan/envs/layout.py
-        - datlan/envs/world.py
+        - datlan/envs
         - datlan/features
-        - datlan/io/__init__.py
-        - datlan/io/atomic.py
-        - datlan/io/checksum.py
-        - datlan/io/errors.py
-        - datlan/io/graphs.py
-        - datlan/io/jsonfile.py
-        - datlan/io/mcap.py
-        - datlan/io/models.py
-        - datlan/io/parquet.py
-        - datlan/io/schemas.py
+        - datlan/io
         - datlan/rng.py
         - datlan/skills
-        - datlan/transfer/__init__.py
-        - datlan/transfer/knn.py
+        - datlan/transfer
         - conf/config.yaml
         - conf/profile
         - conf/agent/gsl.yaml
@@ -181,23 +140,9 @@ stages:
         - datlan/__init__.py
         - datlan/agents
         - datlan/config.py
-        - datlan/envs/__init__.py
-        - datlan/envs/combat.py
-        - datlan/envs/core.py
-        - datlan/envs/fourroom.py
-        - datlan/envs/layout.py
-        - datlan/envs/world.py
+        - datlan/envs
         - datlan/features
-        - datlan/io/__init__.py
-        - datlan/io/atomic.py
-        - datlan/io/checksum.py
-        - datlan/io/errors.py
-        - datlan/io/graphs.py
-        - datlan/io/jsonfile.py
-        - datlan/io/mcap.py
-        - datlan/io/models.py
-        - datlan/io/parquet.py
-        - datlan/io/schemas.py
+        - datlan/io
         - datlan/rng.py
         - datlan/skills
         - datlan/transfer
@@ -227,22 +172,9 @@ stages:
         - datlan/__init__.py
         - datlan/agents
         - datlan/config.py
-        - datlan/envs/__init__.py
-        - datlan/envs/combat.py
-        - datlan/envs/core.py
-        - datlan/envs/fourroom.py
-        - datlan/envs/layout.py
-        - datlan/envs/world.py
+        - datlan/envs
         - datlan/features
-        - datlan/io/__init__.py
-        - datlan/io/atomic.py
-        - datlan/io/checksum.py
-        - datlan/io/errors.py
-        - datlan/io/jsonfile.py
-        - datlan/io/mcap.py
-        - datlan/io/models.py
-        - datlan/io/parquet.py
-        - datlan/io/schemas.py
+        - datlan/io
         - datlan/rng.py
         - datlan/skills
         - datlan/transfer
@@ -272,38 +204,14 @@ stages:
         - stages/_common.py
         - stages/_parallel.py
         - datlan/__init__.py
-        - datlan/agents/__init__.py
-        - datlan/agents/gsl.py
-        - datlan/agents/initiation.py
-        - datlan/agents/options.py
-        - datlan/agents/runner.py
-        - datlan/agents/sarsa.py
-        - datlan/agents/scl.py
+        - datlan/agents
         - datlan/config.py
-        - datlan/envs/__init__.py
-        - datlan/envs/combat.py
-        - datlan/envs/core.py
-        - datlan/envs/fourroom.py
-        - datlan/envs/layout.py
-        - datlan/envs/world.py
+        - datlan/envs
         - datlan/features
-        - datlan/io/__init__.py
-        - datlan/io/atomic.py
-        - datlan/io/checksum.py
-        - datlan/io/errors.py
-        - datlan/io/jsonfile.py
-        - datlan/io/mcap.py
-        - datlan/io/models.py
-        - datlan/io/parquet.py
-        - datlan/io/schemas.py
+        - datlan/io
         - datlan/rng.py
         - datlan/skills
-        - datlan/transfer/__init__.py
-        - datlan/transfer/dann.py
-        - datlan/transfer/dann_config.py
-        - datlan/transfer/grl.py
-        - datlan/transfer/knn.py
-        - datlan/transfer/schedules.py
+        - datlan/transfer
         - conf/config.yaml
         - conf/profile
         - conf/dann
@@ -328,35 +236,14 @@ stages:
         - stages/_common.py
         - stages/_parallel.py
         - datlan/__init__.py
-        - datlan/agents/__init__.py
-        - datlan/agents/gsl.py
-        - datlan/agents/initiation.py
-        - datlan/agents/options.py
-        - datlan/agents/runner.py
-        - datlan/agents/sarsa.py
-        - datlan/agents/scl.py
+        - datlan/agents
         - datlan/config.py
-        - datlan/envs/__init__.py
-        - datlan/envs/combat.py
-        - datlan/envs/core.py
-        - datlan/envs/fourroom.py
-        - datlan/envs/layout.py
-        - datlan/envs/world.py
+        - datlan/envs
         - datlan/features
-        - datlan/io/__init__.py
-        - datlan/io/atomic.py
-        - datlan/io/checksum.py
-        - datlan/io/errors.py
-        - datlan/io/jsonfile.py
-        - datlan/io/mcap.py
-        - datlan/io/models.py
-        - datlan/io/parquet.py
-        - datlan/io/schemas.py
+        - datlan/io
         - datlan/rng.py
         - datlan/skills
-        - datlan/transfer/__init__.py
-        - datlan/transfer/knn.py
-        - datlan/transfer/mapping.py
+        - datlan/transfer
         - conf/config.yaml
         - conf/profile
         - conf/knn
@@ -383,35 +270,14 @@ stages:
         - stages/_parallel.py
         - stages/extract_skills.py
         - datlan/__init__.py
-        - datlan/agents/__init__.py
-        - datlan/agents/gsl.py
-        - datlan/agents/initiation.py
-        - datlan/agents/options.py
-        - datlan/agents/runner.py
-        - datlan/agents/sarsa.py
-        - datlan/agents/scl.py
+        - datlan/agents
         - datlan/config.py
-        - datlan/envs/__init__.py
-        - datlan/envs/combat.py
-        - datlan/envs/core.py
-        - datlan/envs/fourroom.py
-        - datlan/envs/layout.py
-        - datlan/envs/world.py
+        - datlan/envs
         - datlan/features
-        - datlan/io/__init__.py
-        - datlan/io/atomic.py
-        - datlan/io/checksum.py
-        - datlan/io/errors.py
-        - datlan/io/graphs.py
-        - datlan/io/jsonfile.py
-        - datlan/io/mcap.py
-        - datlan/io/models.py
-        - datlan/io/parquet.py
-        - datlan/io/schemas.py
+        - datlan/io
         - datlan/rng.py
         - datlan/skills
-        - datlan/transfer/__init__.py
-        - datlan/transfer/knn.py
+        - datlan/transfer
         - conf/config.yaml
         - conf/profile
         - conf/agent/gsl.yaml
@@ -439,22 +305,9 @@ stages:
         - datlan/__init__.py
         - datlan/agents
         - datlan/config.py
-        - datlan/envs/__init__.py
-        - datlan/envs/combat.py
-        - datlan/envs/core.py
-        - datlan/envs/fourroom.py
-        - datlan/envs/layout.py
-        - datlan/envs/world.py
+        - datlan/envs
         - datlan/features
-        - datlan/io/__init__.py
-        - datlan/io/atomic.py
-        - datlan/io/checksum.py
-        - datlan/io/errors.py
-        - datlan/io/jsonfile.py
-        - datlan/io/mcap.py
-        - datlan/io/models.py
-        - datlan/io/parquet.py
-        - datlan/io/schemas.py
+        - datlan/io
         - datlan/rng.py
         - datlan/skills
         - datlan/transfer
@@ -486,36 +339,15 @@ stages:
         - stages/__init__.py
         - stages/_common.py
         - datlan/__init__.py
-        - datlan/agents/__init__.py
-        - datlan/agents/gsl.py
-        - datlan/agents/initiation.py
-        - datlan/agents/options.py
-        - datlan/agents/runner.py
-        - datlan/agents/sarsa.py
-        - datlan/agents/scl.py
+        - datlan/agents
         - datlan/config.py
-        - datlan/envs/__init__.py
-        - datlan/envs/combat.py
-        - datlan/envs/core.py
-        - datlan/envs/fourroom.py
-        - datlan/envs/layout.py
-        - datlan/envs/planning.py
-        - datlan/envs/world.py
+        - datlan/envs
         - datlan/features
-        - datlan/io/__init__.py
-        - datlan/io/atomic.py
-        - datlan/io/checksum.py
-        - datlan/io/errors.py
-        - datlan/io/jsonfile.py
-        - datlan/io/mcap.py
-        - datlan/io/models.py
-        - datlan/io/parquet.py
-        - datlan/io/schemas.py
+        - datlan/io
         - datlan/metrics
         - datlan/rng.py
         - datlan/skills
-        - datlan/transfer/__init__.py
-        - datlan/transfer/knn.py
+        - datlan/transfer
         - conf/config.yaml
         - conf/profile
         - conf/metrics
@@ -539,44 +371,17 @@ stages:
       - stages/__init__.py
       - stages/_common.py
       - datlan/__init__.py
-      - datlan/agents/__init__.py
-      - datlan/agents/gsl.py
-      - datlan/agents/initiation.py
-      - datlan/agents/options.py
-      - datlan/agents/runner.py
-      - datlan/agents/sarsa.py
-      - datlan/agents/scl.py
+      - datlan/agents
       - datlan/config.py
-      - datlan/envs/__init__.py
-      - datlan/envs/combat.py
-      - datlan/envs/core.py
-      - datlan/envs/fourroom.py
-      - datlan/envs/layout.py
-      - datlan/envs/rooms.py
-      - datlan/envs/world.py
+      - datlan/envs
       - datlan/features
-      - datlan/io/__init__.py
-      - datlan/io/atomic.py
-      - datlan/io/checksum.py
-      - datlan/io/errors.py
-      - datlan/io/figures.py
-      - datlan/io/jsonfile.py
-      - datlan/io/mcap.py
-      - datlan/io/models.py
-      - datlan/io/parquet.py
-      - datlan/io/schemas.py
+      - datlan/io
       - datlan/metrics
-      - datlan/plots/__init__.py
-      - datlan/plots/curves.py
-      - datlan/plots/embedding.py
-      - datlan/plots/maps.py
-      - datlan/plots/shares.py
-      - datlan/plots/style.py
+      - datlan/plots
       - datlan/report
       - datlan/rng.py
       - datlan/skills
-      - datlan/transfer/__init__.py
-      - datlan/transfer/knn.py
+      - datlan/transfer
       - conf/config.yaml
       - conf/profile
       - conf/env

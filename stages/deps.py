@@ -14,8 +14,13 @@ A stage's deps are, in this order:
    importing ``a.b.c`` runs ``a/__init__.py`` and ``a/b/__init__.py`` too. Two lazy imports are
    followed by name: ``from datlan.io import read_table`` loads the submodule that the
    package's ``_LAZY`` table names, and :mod:`datlan.config` imports the modules of its
-   ``_LAZY_CLASSES`` whose classes annotate a config group the stage reads. A folder whose
-   ``.py`` files are all reached is listed as the folder (``datlan/envs``), otherwise the files.
+   ``_LAZY_CLASSES`` whose classes annotate a config group the stage reads. A module of a
+   package of ``datlan/`` is listed as its package folder (``datlan/envs``), whether or not
+   every module of the package is reached: dvc.lock records one hash per listed file, and
+   with one entry per module it had 12,872 lines after 41 of the 104 stage instances, which
+   DVC parses (in pure Python) several times per stage: 8-20 s between stage instances
+   (docs/developing.md). A folder reruns a stage for an edit of a module it does not import,
+   never the other way round.
 2. **conf/ files**: ``conf/config.yaml``; ``conf/profile`` (which profile runs is the
    ``profile`` parameter); the file of every group the stage reads (``stage_main(...,
    reads=...)`` in the stage's module, plus :data:`datlan.config.ALWAYS_READ`), with the files
@@ -244,6 +249,12 @@ def _lazy_config_modules(groups: Iterable[str], root: Path) -> set[str]:
     return {lazy[n] for n in used if n in lazy}
 
 
+def _package_folder(path: str) -> str:
+    """``datlan/envs/grid.py`` -> ``datlan/envs``; top-level modules and ``stages/`` files stay."""
+    parts = path.split("/")
+    return "/".join(parts[:2]) if parts[0] == "datlan" and len(parts) > 2 else path
+
+
 def _collapse(files: set[str], candidates: Iterable[str], root: Path, pattern: str) -> list[str]:
     """``files`` (paths relative to ``root``), each folder of ``candidates`` whose ``pattern``
     files are all in ``files`` listed as the folder instead (the outermost such folder)."""
@@ -343,9 +354,7 @@ def stage_deps(module: str, root: Path = ROOT) -> StageDeps:
     mods = module_deps(module, root, extra={"datlan.config": _lazy_config_modules(groups, root)})
     known = _modules(root)
     files = {known[m].relative_to(root).as_posix() for m in mods}
-    folders = {known[m].parent.relative_to(root).as_posix() for m in known if known[m].name == "__init__.py"}
-    folders.discard("stages")  # every stage is in it: the stage's own modules stay listed one by one
-    python = _collapse(files, folders, root, "*.py")
+    python = sorted({_package_folder(p) for p in files})  # stages/ modules stay listed one by one
     stage_file = path.relative_to(root).as_posix()
     python = [stage_file] + [p for p in python if p.startswith("stages/") and p != stage_file] + [
         p for p in python if not p.startswith("stages/")]

@@ -95,10 +95,10 @@ def test_tiny_repository_known_deps(tmp_path):
     got = deps.stage_deps("stages.one", root)
     # Imports inside functions and relative ones count, the lazy io name loads its submodule,
     # the lazy config class of the group read (agents.b, not agents.c) is followed, and a
-    # TYPE_CHECKING import is not; datlan/envs is reached whole, so it is the folder.
+    # TYPE_CHECKING import is not; a datlan package reached is listed as its folder, whole
+    # (datlan/agents for b.py alone, datlan/io without others.py).
     assert got.python == ("stages/one.py", "stages/__init__.py", "stages/_common.py", "stages/other.py",
-                          "datlan/__init__.py", "datlan/agents/__init__.py", "datlan/agents/b.py", "datlan/config.py",
-                          "datlan/envs", "datlan/io/__init__.py", "datlan/io/errors.py", "datlan/io/things.py")
+                          "datlan/__init__.py", "datlan/agents", "datlan/config.py", "datlan/envs", "datlan/io")
     assert got.conf == ("conf/config.yaml", "conf/profile", "conf/agent/b.yaml", *deps.ITEM_CONF["env"])
 
 
@@ -228,7 +228,7 @@ def test_dvc_status_flags_exactly_the_stages_that_import_an_edited_module(tmp_pa
     run(str(DVC_BIN), "commit", "--force", "--quiet")
     assert json.loads(run(str(DVC_BIN), "status", "--json")) == {}
 
-    edited = "datlan/transfer/mapping.py"
+    edited = "datlan/metrics/learned.py"  # in a package only compute_metrics and report reach
     computed = deps.computed(copy)  # the copy's deps lists are the committed ones
     assert deps.check(copy) == []
     expected = {i for name, entries in computed.items() if _covers(entries, edited) for i in _instances(dvc, name)}
