@@ -386,7 +386,8 @@ def test_empty_log(tmp_path):
 
 
 @settings(max_examples=40, deadline=None)
-@given(st.lists(st.floats(allow_nan=False, allow_infinity=False), min_size=1, max_size=12),
+# Rewards within +-1e300, so that the running return of up to 11 of them stays finite.
+@given(st.lists(st.floats(min_value=-1e300, max_value=1e300), min_size=1, max_size=12),
        st.integers(-(2**63), 2**63 - 1), st.text(max_size=8), st.booleans())
 def test_property_steps_round_trip_exactly(values, seed, agent, terminated):
     states = np.array(values).reshape(-1, 1)

@@ -302,12 +302,19 @@ _SLEEPER = textwrap.dedent("""
 """)
 
 
+def _default_sigint() -> None:
+    """In the child: SIGINT back to its default, so that Python installs KeyboardInterrupt even
+    when the suite itself runs as a background job (a shell starts those with SIGINT ignored,
+    and Python keeps an ignored SIGINT ignored)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 @pytest.mark.parametrize("signum", [signal.SIGINT, signal.SIGTERM])
 def test_sigint_and_sigterm_end_with_one_line_and_no_traceback(tmp_path, signum):
     args = [f"paths.tmp={tmp_path / 'tmp'}", f"paths.explore={tmp_path / 'out'}", "paths.allow_outside_repo=true",
             f"hydra.run.dir={tmp_path / 'run'}"]
-    proc = subprocess.Popen([sys.executable, "-c", _SLEEPER, *args],
-                            cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen([sys.executable, "-c", _SLEEPER, *args], cwd=ROOT, stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True, preexec_fn=_default_sigint)
     try:
         assert proc.stdout.readline().strip() == "ready"
         proc.send_signal(signum)
@@ -525,7 +532,8 @@ def test_under_stages_repro_a_stage_ends_silently_and_repro_prints_the_line(tmp_
     args = [f"paths.tmp={tmp_path / 'tmp'}", f"paths.explore={tmp_path / 'out'}", "paths.allow_outside_repo=true",
             f"hydra.run.dir={tmp_path / 'run'}"]
     proc = subprocess.Popen([sys.executable, "-c", _SLEEPER, *args], cwd=ROOT, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, text=True, env=dict(os.environ, **{QUIET_INTERRUPT: "1"}))
+                            stderr=subprocess.PIPE, text=True, env=dict(os.environ, **{QUIET_INTERRUPT: "1"}),
+                            preexec_fn=_default_sigint)
     try:
         assert proc.stdout.readline().strip() == "ready"
         proc.send_signal(signal.SIGINT)
