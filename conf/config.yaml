@@ -31,3 +31,8 @@ hydra:
     subdir: ${hydra.job.num}_${hydra.job.override_dirname}
   job:
     chdir: false
+  # At the start of every job, one log line: the git commit and whether tracked files differ
+  # from it (stages/provenance.py). Artifacts never record the commit (docs/artifacts.md, "Provenance").
+  callbacks:
+    log_commit:
+      _target_: stages.provenance.LogCommit

@@ -40,7 +40,7 @@ from datlan.io.errors import ArtifactError, CorruptArtifactError, MissingArtifac
 _LAZY = {
     **dict.fromkeys(("read_csv", "write_csv"), "csvfile"),
     **dict.fromkeys(("save_figure",), "figures"),
-    **dict.fromkeys(("read_graph", "write_graph"), "graphs"),
+    **dict.fromkeys(("graph_metadata", "read_graph", "write_graph"), "graphs"),
     **dict.fromkeys(("read_json", "write_json"), "jsonfile"),
     **dict.fromkeys(("LogMessage", "McapWriter", "mcap_info", "read_mcap", "write_mcap"), "mcap"),
     **dict.fromkeys(("load_model", "model_info", "save_model"), "models"),
@@ -52,7 +52,7 @@ _LAZY = {
 if TYPE_CHECKING:  # for type checkers and IDEs: the same names, imported eagerly
     from datlan.io.csvfile import read_csv, write_csv
     from datlan.io.figures import save_figure
-    from datlan.io.graphs import read_graph, write_graph
+    from datlan.io.graphs import graph_metadata, read_graph, write_graph
     from datlan.io.jsonfile import read_json, write_json
     from datlan.io.mcap import LogMessage, McapWriter, mcap_info, read_mcap, write_mcap
     from datlan.io.models import load_model, model_info, save_model
@@ -95,6 +95,7 @@ __all__ = [
     "SchemaError",
     "StaleArtifactError",
     "save_figure",
+    "graph_metadata",
     "read_graph",
     "write_graph",
     "read_json",

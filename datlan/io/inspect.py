@@ -26,7 +26,7 @@ from matplotlib.figure import Figure
 from datlan.io.csvfile import read_csv
 from datlan.io.errors import ArtifactError, CorruptArtifactError, MissingArtifactError
 from datlan.io.figures import save_figure
-from datlan.io.graphs import FORMAT_KEY, read_graph
+from datlan.io.graphs import FORMAT_KEY, graph_metadata, read_graph
 from datlan.io.jsonfile import read_json
 from datlan.io.mcap import mcap_info, read_mcap
 from datlan.io.models import model_info
@@ -281,6 +281,7 @@ def graph_summary(path: str | os.PathLike) -> dict[str, Any]:
         "components": components if graph.number_of_nodes() else 0,
         "degree": {"min": int(degrees.min()), "max": int(degrees.max()), "mean": float(degrees.mean())} if degrees.size else {},
         "graph": dict(graph.graph),
+        "metadata": graph_metadata(path),
         "node_attributes": node_keys,
         "edge_attributes": edge_keys,
         "regions": None,
@@ -311,6 +312,8 @@ def _graph_text(s: dict[str, Any]) -> str:
     if degree:
         lines.append(f"degree   min {degree['min']}  max {degree['max']}  mean {degree['mean']:.3g}")
     lines.append(f"attrs    graph {json.dumps(s['graph'], sort_keys=True)}; nodes {s['node_attributes']}; edges {s['edge_attributes']}")
+    if s.get("metadata"):
+        lines.append(f"metadata {json.dumps(s['metadata'], sort_keys=True)}")
     regions = s["regions"]
     if regions:
         lines += ["", f"regions  {regions['count']}"]

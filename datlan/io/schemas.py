@@ -55,7 +55,11 @@ __all__ = [
     "TABLE_SCHEMAS",
     "MESSAGE_SCHEMAS",
     "arrow_type",
+    "DESCRIPTION_KEY",
 ]
+
+#: The Arrow field-metadata key of a column's one-line description (:attr:`TableSchema.arrow`).
+DESCRIPTION_KEY = b"description"
 
 _SCALARS = {
     "int64": (pa.int64(), "integer"),
@@ -178,8 +182,12 @@ class TableSchema(_RecordSchema):
 
     @property
     def arrow(self) -> pa.Schema:
-        """The arrow schema (without metadata)."""
-        return pa.schema([pa.field(c.name, c.arrow, nullable=c.nullable) for c in self.columns])
+        """The arrow schema: each field carries its column's doc as field metadata
+        ``description`` (:data:`DESCRIPTION_KEY`), so that a parquet file describes its columns
+        in any Arrow reader (``pq.read_schema(path).field("seed").metadata``); no schema-level
+        metadata (the writer adds it)."""
+        return pa.schema([pa.field(c.name, c.arrow, nullable=c.nullable, metadata={DESCRIPTION_KEY: c.doc.encode()})
+                          for c in self.columns])
 
 
 @dataclass(frozen=True)

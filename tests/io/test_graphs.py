@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from datlan.io.errors import CorruptArtifactError, MissingArtifactError
-from datlan.io.graphs import read_graph, write_graph
+from datlan.io.graphs import graph_metadata, read_graph, write_graph
 
 
 def _region_graph():
@@ -22,6 +22,19 @@ def _same(a, b):
     assert list(a.nodes(data=True)) == list(b.nodes(data=True))
     assert list(a.edges(data=True)) == list(b.edges(data=True))
     assert a.graph == b.graph and a.is_directed() == b.is_directed()
+
+
+def test_metadata_is_stored_apart_from_the_graph_attributes(tmp_path):
+    facts = {"stage": "extract_skills", "seeds": [0, 1], "versions": {"numpy": "2.0"}}
+    path = write_graph(tmp_path / "g.graph.json", _region_graph(), metadata=facts)
+    assert graph_metadata(path) == facts
+    assert read_graph(path).graph == {"env": "classic", "seed": 3, "coordinates": "row_col"}
+    assert json.loads(path.read_text())["graph"]["datlan_metadata"] == facts
+    assert graph_metadata(write_graph(tmp_path / "plain.json", _region_graph())) == {}
+    g = _region_graph()
+    g.graph["datlan_metadata"] = {}
+    with pytest.raises(ValueError, match="'datlan_metadata' is reserved"):
+        write_graph(tmp_path / "bad.json", g)
 
 
 def test_round_trip_with_numpy_attributes(tmp_path):
@@ -85,8 +98,8 @@ def test_corrupt_graph_refused(tmp_path, content, match):
     elif content == b"[1, 2]":
         content = seal(b'[1, 2, "datlan_sha256", "' + PLACEHOLDER.encode() + b'"]')
     path.write_bytes(content)
-    with pytest.raises(CorruptArtifactError, match=rf"g\.json: .*{match}.*dvc repro extract_skills@env1"):
-        read_graph(path, producer="extract_skills@env1")
+    with pytest.raises(CorruptArtifactError, match=rf"g\.json: .*{match}.*dvc repro extract_skills"):
+        read_graph(path, producer="extract_skills")
 
 
 def test_truncated_graph_refused(tmp_path):

@@ -128,6 +128,10 @@ def test_graph_without_regions(tmp_path):
     write_graph(tmp_path / "g.json", nx.path_graph(3))
     s = graph_summary(tmp_path / "g.json")
     assert s["regions"] is None and s["edges"] == 2
+    assert s["metadata"] == {} and "metadata" not in summarize(tmp_path / "g.json")
+    write_graph(tmp_path / "m.json", nx.path_graph(3), metadata={"code_hash": "ab"})
+    assert graph_summary(tmp_path / "m.json")["metadata"] == {"code_hash": "ab"}
+    assert 'metadata {"code_hash": "ab"}' in summarize(tmp_path / "m.json")
 
 
 def test_model_summary(artifacts):
