@@ -38,7 +38,7 @@ from typing import Any
 
 from stages.deps import NOT_DEPS, ROOT, stage_deps
 
-__all__ = ["PACKAGES", "SKIPPED", "canonical", "canonical_config", "config_hash", "code_entries", "code_files",
+__all__ = ["PACKAGES", "SKIPPED_DIRS", "SKIPPED", "canonical", "canonical_config", "config_hash", "code_entries", "code_files",
            "hash_files", "code_hash", "versions", "provenance",
            "git_state", "commit_line", "LogCommit", "metrics_json"]
 
@@ -49,9 +49,6 @@ PACKAGES = ("datlan", "numpy", "torch", "numba")
 #: the stages' temporaries), so that the hash is DVC's view of the folder.
 SKIPPED_DIRS = ("__pycache__", ".tmp")
 SKIPPED = (".pyc", ".nbi", ".nbc")
-
-log = logging.getLogger("stages.provenance")
-
 
 # --------------------------------------------------------------------------------------------
 # Config hash
