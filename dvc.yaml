@@ -1,364 +1,293 @@
-# The DATL_AN pipeline: nine phases (README, "The pipeline"), each a DVC stage running one thin
-# Hydra app. Stages over environments or scenarios use `foreach` over the dictionaries below,
-# so that each instance is named after its item (explore@env1, train_dann@S3) and knows the
-# environments it reads; the seeds of the profile run inside each stage.
+# The DATL_AN pipeline: nine phases (README, "The pipeline"), each ONE DVC stage running one thin
+# Hydra app as a multirun over the phase's environments or scenarios (`-m env=env1,env2,...`,
+# Hydra's basic launcher: one item after the other in one process, the seeds of each item on the
+# stage's worker processes). One stage per phase, not one per item: DVC parses dvc.yaml and
+# dvc.lock in pure Python several times per stage, about 10 s per stage instance at the 104
+# instances a stage per item made (docs/developing.md, "Where the paper profile's time goes").
 #
 # Which profile runs is `profile` in params.yaml (`python -m stages.repro --profile smoke` sets it
 # and calls `dvc repro`). Output folders come from conf/paths/default.yaml, which the stages
 # read too, so each path is named once.
 vars:
   - conf/paths/default.yaml
-  # Every environment, with its family: its conf/env/<family>_base.yaml holds the shared values.
-  - envs:
-      env1: fourroom
-      env2: fourroom
-      env3: fourroom
-      env4: fourroom
-      env5: fourroom
-      # The large set (docs/worlds.md, "The large set"): the 23x23-27x27 worlds of before issue 16,
-      # which the order-5 learner cannot represent; scenarios L1-L4 show where the method breaks.
-      large_env1: fourroom
-      large_env2: fourroom
-      large_env3: fourroom
-      large_env4: fourroom
-      large_env5: fourroom
-      game1: combat
-      game2: combat
-      game3: combat
-      game4: combat
-      game5: combat
-      game6: combat
-    # Source environments: learned once, shared by the scenarios that transfer from them (SPEC 1).
-    sources:
-      env1: fourroom
-      large_env1: fourroom
-      game1: combat
-      game3: combat
-      game5: combat
-    # Target environments: the baselines learn them without transfer (SPEC 1).
-    targets:
-      env2: fourroom
-      env3: fourroom
-      env4: fourroom
-      env5: fourroom
-      large_env2: fourroom
-      large_env3: fourroom
-      large_env4: fourroom
-      large_env5: fourroom
-      game2: combat
-      game4: combat
-      game6: combat
-    # The scenarios of conf/scenario/ (tests/pipeline/test_dvc.py checks they agree), in that
-    # folder's (sorted) order: L1-L4 are S1-S4 on the large set.
-    scenarios:
-      L1: {source: large_env1, target: large_env2, family: fourroom}
-      L2: {source: large_env1, target: large_env3, family: fourroom}
-      L3: {source: large_env1, target: large_env4, family: fourroom}
-      L4: {source: large_env1, target: large_env5, family: fourroom}
-      S1: {source: env1, target: env2, family: fourroom}
-      S2: {source: env1, target: env3, family: fourroom}
-      S3: {source: env1, target: env4, family: fourroom}
-      S4: {source: env1, target: env5, family: fourroom}
-      S5: {source: game1, target: game2, family: combat}
-      S6: {source: game3, target: game4, family: combat}
-      S7: {source: game5, target: game6, family: combat}
+  # The items each phase runs over (tests/pipeline/test_dvc.py checks them against conf/scenario/).
+  - items:
+      # The scenarios of conf/scenario/, in that folder's (sorted) order: L1-L4 are S1-S4 on the
+      # large set (docs/worlds.md, "The large set"), the 23x23-27x27 worlds of before issue 16,
+      # which the order-5 learner cannot represent; they show where the method breaks.
+      scenarios: L1,L2,L3,L4,S1,S2,S3,S4,S5,S6,S7
+      # Source environments: learned once, shared by the scenarios that transfer from them.
+      sources: env1,large_env1,game1,game3,game5
+      # Target environments: the baselines learn them without transfer.
+      targets: env2,env3,env4,env5,large_env2,large_env3,large_env4,large_env5,game2,game4,game6
+      # Every environment: the sources, then the targets.
+      envs: env1,large_env1,game1,game3,game5,env2,env3,env4,env5,large_env2,large_env3,large_env4,large_env5,game2,game4,game6
 
 stages:
   # 1. Random episodes in every environment: connectivity-graph data and DANN target samples.
   explore:
-    foreach: ${envs}
-    do:
-      cmd: python -m stages.explore env=${key} profile=${profile}
-      params:
-        - profile
-      deps:
-        - stages/explore.py
-        - stages/__init__.py
-        - stages/_common.py
-        - stages/_parallel.py
-        - datlan/__init__.py
-        - datlan/agents
-        - datlan/config.py
-        - datlan/envs
-        - datlan/features
-        - datlan/io
-        - datlan/rng.py
-        - datlan/skills
-        - datlan/transfer
-        - conf/config.yaml
-        - conf/profile
-        - conf/agent/gsl.yaml
-        - conf/env/${key}.yaml
-        - conf/env/${item}_base.yaml
-      outs:
-        - ${paths.explore}/${key}
+    cmd: python -m stages.explore -m env=${items.envs} profile=${profile} hydra/launcher=basic
+    params:
+      - profile
+    deps:
+      - stages/explore.py
+      - stages/__init__.py
+      - stages/_common.py
+      - stages/_parallel.py
+      - datlan/__init__.py
+      - datlan/agents
+      - datlan/config.py
+      - datlan/envs
+      - datlan/features
+      - datlan/io
+      - datlan/rng.py
+      - datlan/skills
+      - datlan/transfer
+      - conf/config.yaml
+      - conf/profile
+      - conf/agent/gsl.yaml
+      - conf/env
+    outs:
+      - ${paths.explore}
 
-  # 2. Connectivity graph, accessible regions and options of every environment (SPEC 5).
+  # 2. Connectivity graph, accessible regions and options of every environment.
   #    Before source learning, because GSL learns with these skills.
   extract_skills:
-    foreach: ${envs}
-    do:
-      cmd: python -m stages.extract_skills env=${key} profile=${profile}
-      params:
-        - profile
-      deps:
-        - stages/extract_skills.py
-        - stages/__init__.py
-        - stages/_common.py
-        - stages/_parallel.py
-        - datlan/__init__.py
-        - datlan/agents
-        - datlan/config.py
-        - datlan/envs
-        - datlan/features
-        - datlan/io
-        - datlan/rng.py
-        - datlan/skills
-        - datlan/transfer
-        - conf/config.yaml
-        - conf/profile
-        - conf/agent/gsl.yaml
-        - conf/env/${key}.yaml
-        - conf/env/${item}_base.yaml
-        - ${paths.explore}/${key}
-      outs:
-        - ${paths.skills}/${key}
+    cmd: python -m stages.extract_skills -m env=${items.envs} profile=${profile} hydra/launcher=basic
+    params:
+      - profile
+    deps:
+      - stages/extract_skills.py
+      - stages/__init__.py
+      - stages/_common.py
+      - stages/_parallel.py
+      - datlan/__init__.py
+      - datlan/agents
+      - datlan/config.py
+      - datlan/envs
+      - datlan/features
+      - datlan/io
+      - datlan/rng.py
+      - datlan/skills
+      - datlan/transfer
+      - conf/config.yaml
+      - conf/profile
+      - conf/agent/gsl.yaml
+      - conf/env
+      - ${paths.explore}
+    outs:
+      - ${paths.skills}
 
   # 3. GSL learns each source environment; top-level and option weights are saved.
   learn_source:
-    foreach: ${sources}
-    do:
-      cmd: python -m stages.learn_source env=${key} profile=${profile}
-      params:
-        - profile
-      deps:
-        - stages/learn_source.py
-        - stages/__init__.py
-        - stages/_common.py
-        - stages/_parallel.py
-        - stages/extract_skills.py
-        - datlan/__init__.py
-        - datlan/agents
-        - datlan/config.py
-        - datlan/envs
-        - datlan/features
-        - datlan/io
-        - datlan/rng.py
-        - datlan/skills
-        - datlan/transfer
-        - conf/config.yaml
-        - conf/profile
-        - conf/agent/datlan_mf.yaml
-        - conf/agent/gsl.yaml
-        - conf/env/${key}.yaml
-        - conf/env/${item}_base.yaml
-        - ${paths.explore}/${key}
-        - ${paths.skills}/${key}
-      outs:
-        - ${paths.source}/${key}
+    cmd: python -m stages.learn_source -m env=${items.sources} profile=${profile} hydra/launcher=basic
+    params:
+      - profile
+    deps:
+      - stages/learn_source.py
+      - stages/__init__.py
+      - stages/_common.py
+      - stages/_parallel.py
+      - stages/extract_skills.py
+      - datlan/__init__.py
+      - datlan/agents
+      - datlan/config.py
+      - datlan/envs
+      - datlan/features
+      - datlan/io
+      - datlan/rng.py
+      - datlan/skills
+      - datlan/transfer
+      - conf/config.yaml
+      - conf/profile
+      - conf/agent/datlan_mf.yaml
+      - conf/agent/gsl.yaml
+      - conf/env
+      - ${paths.explore}
+      - ${paths.skills}
+    outs:
+      - ${paths.source}
 
   # 4. Source and target samples x of paper eq. 3-4, source samples labelled by skill id.
   export_samples:
-    foreach: ${scenarios}
-    do:
-      cmd: python -m stages.export_samples scenario=${key} profile=${profile}
-      params:
-        - profile
-      deps:
-        - stages/export_samples.py
-        - stages/__init__.py
-        - stages/_common.py
-        - stages/_parallel.py
-        - datlan/__init__.py
-        - datlan/agents
-        - datlan/config.py
-        - datlan/envs
-        - datlan/features
-        - datlan/io
-        - datlan/rng.py
-        - datlan/skills
-        - datlan/transfer
-        - conf/config.yaml
-        - conf/profile
-        - conf/agent
-        - conf/scenario/${key}.yaml
-        - conf/env/${item.source}.yaml
-        - conf/env/${item.target}.yaml
-        - conf/env/${item.family}_base.yaml
-        - ${paths.source}/${item.source}
-        - ${paths.skills}/${item.source}
-        - ${paths.explore}/${item.target}
-      outs:
-        - ${paths.samples}/${key}
+    cmd: python -m stages.export_samples -m scenario=${items.scenarios} profile=${profile} hydra/launcher=basic
+    params:
+      - profile
+    deps:
+      - stages/export_samples.py
+      - stages/__init__.py
+      - stages/_common.py
+      - stages/_parallel.py
+      - datlan/__init__.py
+      - datlan/agents
+      - datlan/config.py
+      - datlan/envs
+      - datlan/features
+      - datlan/io
+      - datlan/rng.py
+      - datlan/skills
+      - datlan/transfer
+      - conf/config.yaml
+      - conf/profile
+      - conf/agent
+      - conf/env
+      - conf/scenario
+      - ${paths.source}
+      - ${paths.skills}
+      - ${paths.explore}
+    outs:
+      - ${paths.samples}
 
-  # 5. The domain-adversarial network: target skill ids and embeddings (SPEC 7).
+  # 5. The domain-adversarial network: target skill ids and embeddings.
   train_dann:
-    foreach: ${scenarios}
-    do:
-      cmd: python -m stages.train_dann scenario=${key} profile=${profile}
-      params:
-        - profile
-      deps:
-        - stages/train_dann.py
-        - stages/__init__.py
-        - stages/_common.py
-        - stages/_parallel.py
-        - datlan/__init__.py
-        - datlan/agents
-        - datlan/config.py
-        - datlan/envs
-        - datlan/features
-        - datlan/io
-        - datlan/rng.py
-        - datlan/skills
-        - datlan/transfer
-        - conf/config.yaml
-        - conf/profile
-        - conf/dann
-        - conf/scenario/${key}.yaml
-        - conf/env/${item.source}.yaml
-        - conf/env/${item.target}.yaml
-        - conf/env/${item.family}_base.yaml
-        - ${paths.samples}/${key}
-      outs:
-        - ${paths.dann}/${key}
+    cmd: python -m stages.train_dann -m scenario=${items.scenarios} profile=${profile} hydra/launcher=basic
+    params:
+      - profile
+    deps:
+      - stages/train_dann.py
+      - stages/__init__.py
+      - stages/_common.py
+      - stages/_parallel.py
+      - datlan/__init__.py
+      - datlan/agents
+      - datlan/config.py
+      - datlan/envs
+      - datlan/features
+      - datlan/io
+      - datlan/rng.py
+      - datlan/skills
+      - datlan/transfer
+      - conf/config.yaml
+      - conf/profile
+      - conf/dann
+      - conf/env
+      - conf/scenario
+      - ${paths.samples}
+    outs:
+      - ${paths.dann}
 
   # 6. The KNN filter and the inter-task mapping M.
   filter_knn:
-    foreach: ${scenarios}
-    do:
-      cmd: python -m stages.filter_knn scenario=${key} profile=${profile}
-      params:
-        - profile
-      deps:
-        - stages/filter_knn.py
-        - stages/__init__.py
-        - stages/_common.py
-        - stages/_parallel.py
-        - datlan/__init__.py
-        - datlan/agents
-        - datlan/config.py
-        - datlan/envs
-        - datlan/features
-        - datlan/io
-        - datlan/rng.py
-        - datlan/skills
-        - datlan/transfer
-        - conf/config.yaml
-        - conf/profile
-        - conf/knn
-        - conf/scenario/${key}.yaml
-        - conf/env/${item.source}.yaml
-        - conf/env/${item.target}.yaml
-        - conf/env/${item.family}_base.yaml
-        - ${paths.samples}/${key}
-        - ${paths.dann}/${key}
-      outs:
-        - ${paths.knn}/${key}
+    cmd: python -m stages.filter_knn -m scenario=${items.scenarios} profile=${profile} hydra/launcher=basic
+    params:
+      - profile
+    deps:
+      - stages/filter_knn.py
+      - stages/__init__.py
+      - stages/_common.py
+      - stages/_parallel.py
+      - datlan/__init__.py
+      - datlan/agents
+      - datlan/config.py
+      - datlan/envs
+      - datlan/features
+      - datlan/io
+      - datlan/rng.py
+      - datlan/skills
+      - datlan/transfer
+      - conf/config.yaml
+      - conf/profile
+      - conf/env
+      - conf/knn
+      - conf/scenario
+      - ${paths.samples}
+      - ${paths.dann}
+    outs:
+      - ${paths.knn}
 
   # 7a. SARSA, GSL and SCL learn each target without transfer.
   learn_baselines:
-    foreach: ${targets}
-    do:
-      cmd: python -m stages.learn_baselines env=${key} profile=${profile}
-      params:
-        - profile
-      deps:
-        - stages/learn_baselines.py
-        - stages/__init__.py
-        - stages/_common.py
-        - stages/_parallel.py
-        - stages/extract_skills.py
-        - datlan/__init__.py
-        - datlan/agents
-        - datlan/config.py
-        - datlan/envs
-        - datlan/features
-        - datlan/io
-        - datlan/rng.py
-        - datlan/skills
-        - datlan/transfer
-        - conf/config.yaml
-        - conf/profile
-        - conf/agent/gsl.yaml
-        - conf/agent/sarsa.yaml
-        - conf/agent/scl.yaml
-        - conf/env
-        - conf/scenario
-        - ${paths.skills}/${key}
-      outs:
-        - ${paths.baselines}/${key}
+    cmd: python -m stages.learn_baselines -m env=${items.targets} profile=${profile} hydra/launcher=basic
+    params:
+      - profile
+    deps:
+      - stages/learn_baselines.py
+      - stages/__init__.py
+      - stages/_common.py
+      - stages/_parallel.py
+      - stages/extract_skills.py
+      - datlan/__init__.py
+      - datlan/agents
+      - datlan/config.py
+      - datlan/envs
+      - datlan/features
+      - datlan/io
+      - datlan/rng.py
+      - datlan/skills
+      - datlan/transfer
+      - conf/config.yaml
+      - conf/profile
+      - conf/agent/gsl.yaml
+      - conf/agent/sarsa.yaml
+      - conf/agent/scl.yaml
+      - conf/env
+      - conf/scenario
+      - ${paths.skills}
+    outs:
+      - ${paths.baselines}
 
   # 7b. DATL_AN-MF and -TF: fitness, Algorithm 1, gestation, target learning.
   learn_target:
-    foreach: ${scenarios}
-    do:
-      cmd: python -m stages.learn_target scenario=${key} profile=${profile}
-      params:
-        - profile
-      deps:
-        - stages/learn_target.py
-        - stages/__init__.py
-        - stages/_common.py
-        - stages/_parallel.py
-        - stages/export_samples.py
-        - datlan/__init__.py
-        - datlan/agents
-        - datlan/config.py
-        - datlan/envs
-        - datlan/features
-        - datlan/io
-        - datlan/rng.py
-        - datlan/skills
-        - datlan/transfer
-        - conf/config.yaml
-        - conf/profile
-        - conf/agent
-        - conf/scenario/${key}.yaml
-        - conf/env/${item.source}.yaml
-        - conf/env/${item.target}.yaml
-        - conf/env/${item.family}_base.yaml
-        - ${paths.explore}/${item.target}
-        - ${paths.skills}/${item.source}
-        - ${paths.source}/${item.source}
-        - ${paths.samples}/${key}
-        - ${paths.dann}/${key}
-        - ${paths.knn}/${key}
-      outs:
-        - ${paths.target}/${key}
+    cmd: python -m stages.learn_target -m scenario=${items.scenarios} profile=${profile} hydra/launcher=basic
+    params:
+      - profile
+    deps:
+      - stages/learn_target.py
+      - stages/__init__.py
+      - stages/_common.py
+      - stages/_parallel.py
+      - stages/export_samples.py
+      - datlan/__init__.py
+      - datlan/agents
+      - datlan/config.py
+      - datlan/envs
+      - datlan/features
+      - datlan/io
+      - datlan/rng.py
+      - datlan/skills
+      - datlan/transfer
+      - conf/config.yaml
+      - conf/profile
+      - conf/agent
+      - conf/env
+      - conf/scenario
+      - ${paths.explore}
+      - ${paths.skills}
+      - ${paths.source}
+      - ${paths.samples}
+      - ${paths.dann}
+      - ${paths.knn}
+    outs:
+      - ${paths.target}
 
-  # 8. Taylor & Stone metrics for every agent and seed of a scenario (SPEC 8).
+  # 8. Taylor & Stone metrics for every agent and seed of a scenario.
   compute_metrics:
-    foreach: ${scenarios}
-    do:
-      cmd: python -m stages.compute_metrics scenario=${key} profile=${profile}
-      params:
-        - profile
-      deps:
-        - stages/compute_metrics.py
-        - stages/__init__.py
-        - stages/_common.py
-        - datlan/__init__.py
-        - datlan/agents
-        - datlan/config.py
-        - datlan/envs
-        - datlan/features
-        - datlan/io
-        - datlan/metrics
-        - datlan/rng.py
-        - datlan/skills
-        - datlan/transfer
-        - conf/config.yaml
-        - conf/profile
-        - conf/metrics
-        - conf/scenario/${key}.yaml
-        - conf/env/${item.source}.yaml
-        - conf/env/${item.target}.yaml
-        - conf/env/${item.family}_base.yaml
-        - ${paths.target}/${key}
-        - ${paths.baselines}/${item.target}
-      outs:
-        - ${paths.metrics}/${key}
+    cmd: python -m stages.compute_metrics -m scenario=${items.scenarios} profile=${profile} hydra/launcher=basic
+    params:
+      - profile
+    deps:
+      - stages/compute_metrics.py
+      - stages/__init__.py
+      - stages/_common.py
+      - datlan/__init__.py
+      - datlan/agents
+      - datlan/config.py
+      - datlan/envs
+      - datlan/features
+      - datlan/io
+      - datlan/metrics
+      - datlan/rng.py
+      - datlan/skills
+      - datlan/transfer
+      - conf/config.yaml
+      - conf/profile
+      - conf/env
+      - conf/metrics
+      - conf/scenario
+      - ${paths.target}
+      - ${paths.baselines}
+    outs:
+      - ${paths.metrics}
 
   # 9. Tables and figures beside the paper's numbers. The report is small and meant to be read
   #    on the forge: git tracks it (cache: false); reports/ is replaced as a whole.

@@ -1,11 +1,11 @@
-"""The experiment grid, stage instance by stage instance: CPU and wall time of each, and a slice.
+"""The experiment grid, item by item of every stage: CPU and wall time of each, and a slice.
 
     python -m bench.grid --profile paper profile.n_seeds=1     # every stage instance, one paper seed
     python -m bench.grid --slice S1,S5 --profile paper          # the S1 and S5 chains, projected to the grid
     python -m bench.grid --only S5 --profile medium workers.n_workers=1   # one chain, no projection
 
-Runs each stage instance of dvc.yaml (``python -m stages.NAME env=... profile=...``, as DVC
-would) one after the other, in DAG order, in a copy of the tracked files in a temporary folder
+Runs each item of each dvc.yaml stage (``python -m stages.NAME env=... profile=...``: one job of
+the stage's multirun, in its own process; ``explore@env1`` below) one after the other, in DAG order, in a copy of the tracked files in a temporary folder
 (``--dir`` to choose it; never the working tree, whose data/ is shared), and prints one line
 per instance: wall seconds and CPU seconds (user + system of the stage process and every
 worker process it waited for, from ``getrusage(RUSAGE_CHILDREN)``). CPU time depends much less
@@ -42,7 +42,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 @dataclasses.dataclass(frozen=True)
 class Instance:
-    """One stage instance of dvc.yaml: ``stage@key`` with its Hydra choice and world family."""
+    """One item of a dvc.yaml stage, labelled ``stage@key``, with its Hydra choice and world family."""
 
     stage: str
     key: str | None
@@ -61,30 +61,39 @@ class Timing:
     cpu: float
 
 
-def _vars(root: Path) -> dict:
+def _items(root: Path) -> dict[str, list[str]]:
+    """dvc.yaml's ``items``: the environments and scenarios each phase runs over."""
     dvc = yaml.safe_load((root / "dvc.yaml").read_text())
-    return {k: v for entry in dvc["vars"] if isinstance(entry, dict) for k, v in entry.items()}
+    items = next(entry["items"] for entry in dvc["vars"] if isinstance(entry, dict) and "items" in entry)
+    return {group: text.split(",") for group, text in items.items()}
+
+
+def _family(env) -> str:
+    return type(env).__name__.removesuffix("Config").lower()
 
 
 def instances(root: Path, scenarios: list[str] | None = None) -> list[Instance]:
-    """The stage instances of dvc.yaml in DAG order; with ``scenarios``, only those they need."""
-    v = _vars(root)
-    chosen = {k: s for k, s in v["scenarios"].items() if scenarios is None or k in scenarios}
+    """The items of every dvc.yaml stage, in DAG order; with ``scenarios``, only those they need."""
+    from stages._common import compose
+
+    v = _items(root)
     unknown = sorted(set(scenarios or ()) - set(v["scenarios"]))
     if unknown:
         raise SystemExit(f"no scenario {unknown} in dvc.yaml; choose from {', '.join(v['scenarios'])}")
-    envs = {e for s in chosen.values() for e in (s["source"], s["target"])}
-    sources = {s["source"] for s in chosen.values()}
-    targets = {s["target"] for s in chosen.values()}
+    chosen = {k: compose([f"scenario={k}"], reads=()).scenario for k in v["scenarios"]
+              if scenarios is None or k in scenarios}
+    family = {e.name: _family(e) for s in chosen.values() for e in (s.source, s.target)}
+    sources = {s.source.name for s in chosen.values()}
+    targets = {s.target.name for s in chosen.values()}
     out: list[Instance] = []
     for stage in ("explore", "extract_skills"):
-        out += [Instance(stage, e, f"env={e}", f) for e, f in v["envs"].items() if e in envs]
-    out += [Instance("learn_source", e, f"env={e}", f) for e, f in v["sources"].items() if e in sources]
+        out += [Instance(stage, e, f"env={e}", family[e]) for e in v["envs"] if e in family]
+    out += [Instance("learn_source", e, f"env={e}", family[e]) for e in v["sources"] if e in sources]
     for stage in ("export_samples", "train_dann", "filter_knn"):
-        out += [Instance(stage, k, f"scenario={k}", s["family"]) for k, s in chosen.items()]
-    out += [Instance("learn_baselines", e, f"env={e}", f) for e, f in v["targets"].items() if e in targets]
+        out += [Instance(stage, k, f"scenario={k}", family[s.source.name]) for k, s in chosen.items()]
+    out += [Instance("learn_baselines", e, f"env={e}", family[e]) for e in v["targets"] if e in targets]
     for stage in ("learn_target", "compute_metrics"):
-        out += [Instance(stage, k, f"scenario={k}", s["family"]) for k, s in chosen.items()]
+        out += [Instance(stage, k, f"scenario={k}", family[s.source.name]) for k, s in chosen.items()]
     if scenarios is None:
         out.append(Instance("report", None, None, "all"))
     return out

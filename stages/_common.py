@@ -290,7 +290,7 @@ class Stage:
         path : path
             The upstream artifact.
         producer : str
-            The DVC stage that writes it (``explore@env1``).
+            The DVC stage that writes it (``explore``).
         **kwargs
             Passed to ``reader``.
         """
@@ -736,6 +736,13 @@ def stage_main(name: str, run: Callable[[Stage], None], needs: Needs, reads: Seq
         hydra_cfg = HydraConfig.get()
         overrides = tuple(hydra_cfg.overrides.task)
         try:
+            # params.yaml's edits (`dvc exp run -S knn.k=7`) as overrides before the command line's (stages/params.py)
+            from stages.params import apply_overrides, overrides_from_params
+            edited = overrides_from_params(cfg, overrides, hydra_cfg.runtime.choices.get("profile"))
+            if edited:
+                apply_overrides(cfg, edited)
+                logging.getLogger(f"stages.{name}").info("params.yaml edits, applied as overrides: %s", " ".join(edited))
+            overrides = (*edited, *overrides)
             experiment = to_experiment(cfg, reads, overrides)
             _require(needs, experiment, name)
         except ConfigError as err:  # a config mistake needs its message, not a traceback
@@ -749,16 +756,20 @@ def stage_main(name: str, run: Callable[[Stage], None], needs: Needs, reads: Seq
 
     def main() -> None:
         args = sys.argv[1:]
+        completion = any(a in ("-sc", "--shell-completion") for a in args)  # its `install=bash` is no override
         try:
-            _check_keys([a for a in args if not a.startswith("-")])
+            if not completion:
+                _check_keys([a for a in args if not a.startswith("-")])
         except ConfigError as err:
             sys.exit(f"Error: {err}")
-        if not any(a.startswith("hydra.job.name=") for a in args):
-            sys.argv.append(f"hydra.job.name={name}")
+        if not completion and not any(a.startswith("hydra.job.name=") for a in args):
+            # Right after the last override: Hydra's argument parser takes the overrides as one
+            # run of positional arguments, so a name split from them by `-m` or `--cfg job` is refused.
+            last = max((i for i, a in enumerate(args) if "=" in a and not a.startswith("-")), default=len(args) - 1)
+            sys.argv.insert(last + 2, f"hydra.job.name={name}")
         previous = signal.signal(signal.SIGTERM, _raise_interrupt)
         try:
-            with _without_mode_probe(args):
-                task()
+            task()
         except KeyboardInterrupt:  # SIGINT or SIGTERM: the output folder is left as it was
             if not os.environ.get(QUIET_INTERRUPT):  # under stages.repro, which prints the line itself
                 print(INTERRUPTED, file=sys.stderr)
@@ -926,32 +937,3 @@ def preflight(stage: Stage, memory: int | None = None) -> None:
     if free < need:
         raise OutputError(f"not enough free space for {target}: about {_size(need)} needed, {_size(free)} free in "
                           f"{tmp}; free some space (paths.min_free_mb={stage.cfg.paths.min_free_mb} is the minimum)")
-
-
-def _sets_hydra_mode(args: Sequence[str]) -> bool:
-    """Whether a command line sets ``hydra.mode`` (``hydra.mode=MULTIRUN``, ``+hydra.mode=...``)."""
-    return any(a.split("=", 1)[0].lstrip("+~") == "hydra.mode" for a in args if "=" in a)
-
-
-@contextlib.contextmanager
-def _without_mode_probe(args: Sequence[str]) -> Iterator[None]:
-    """Skip Hydra's mode probe, a whole extra composition of ``conf/`` (~0.5 s per stage start).
-
-    Before running the app, Hydra 1.3 composes the config once only to read ``hydra.mode``
-    (``Hydra.get_mode``), then composes it again for the run. ``conf/`` never sets
-    ``hydra.mode`` (``tests/pipeline/test_startup.py`` checks), so the probe can only find it on
-    the command line; without it there, the probe's answer is ``None``, and Hydra picks the mode
-    from ``-m``/``--multirun`` as it would anyway. With ``hydra.mode=...`` on the command line,
-    or a Hydra without this method, nothing is changed.
-    """
-    from hydra._internal.hydra import Hydra
-
-    probe = getattr(Hydra, "get_mode", None)
-    if probe is None or _sets_hydra_mode(args):
-        yield
-        return
-    Hydra.get_mode = lambda self, config_name, overrides: None
-    try:
-        yield
-    finally:
-        Hydra.get_mode = probe

@@ -52,8 +52,8 @@ def scenario_tables(stage: Stage) -> tuple[pd.DataFrame, pd.DataFrame, pd.DataFr
     scenario = stage.scenario
     target = scenario.target.name
     sources = [
-        (f"{stage.cfg.paths.target}/{scenario.name}", f"learn_target@{scenario.name}"),
-        (f"{stage.cfg.paths.baselines}/{target}", f"learn_baselines@{target}"),
+        (f"{stage.cfg.paths.target}/{scenario.name}", "learn_target"),
+        (f"{stage.cfg.paths.baselines}/{target}", "learn_baselines"),
     ]
     tables = []
     for name, schema in ((CURVES, "learning_curves"), (EVALUATION, "evaluation_episodes"),

@@ -16,17 +16,17 @@ A stage's deps are, in this order:
    package's ``_LAZY`` table names, and :mod:`datlan.config` imports the modules of its
    ``_LAZY_CLASSES`` whose classes annotate a config group the stage reads. A module of a
    package of ``datlan/`` is listed as its package folder (``datlan/envs``), whether or not
-   every module of the package is reached: dvc.lock records one hash per listed file, and
-   with one entry per module it had 12,872 lines after 41 of the 104 stage instances, which
-   DVC parses (in pure Python) several times per stage: 8-20 s between stage instances
-   (docs/developing.md). A folder reruns a stage for an edit of a module it does not import,
+   every module of the package is reached: dvc.lock records one hash per listed file, which
+   DVC parses (in pure Python) several times per stage (docs/developing.md, "Where the paper
+   profile's time goes"). A folder reruns a stage for an edit of a module it does not import,
    never the other way round.
 2. **conf/ files**: ``conf/config.yaml``; ``conf/profile`` (which profile runs is the
    ``profile`` parameter); the file of every group the stage reads (``stage_main(...,
    reads=...)`` in the stage's module, plus :data:`datlan.config.ALWAYS_READ`), with the files
-   its own ``defaults`` list pulls in; the environment or scenario the stage works on
-   (``needs=``), as dvc.yaml templates over its ``foreach`` item; and all of ``conf/scenario``
-   and ``conf/env`` when the stage composes other scenarios (``stage.scenario_config``). A
+   its own ``defaults`` list pulls in; all of ``conf/env`` for a stage over environments
+   (``needs="env"``: one dvc.yaml stage runs every environment of its phase), and all of
+   ``conf/scenario`` and ``conf/env`` for a stage over scenarios or one that composes other
+   scenarios (``stage.scenario_config``). A
    folder whose files are all read is listed as the folder. Two groups are read but are no
    deps (:data:`NOT_DEPS`).
 3. **Upstream data** (``${paths...}`` entries): kept as dvc.yaml has them.
@@ -60,13 +60,12 @@ NOT_DEPS = {
     "workers": "no artifact depends on it",
 }
 
-#: The templated conf files of the item a stage works on, by ``stage_main(needs=...)``: dvc.yaml's
-#: ``foreach`` dictionaries give each environment its family (conf/env/<family>_base.yaml is the
-#: only file an environment's ``defaults`` pull in) and each scenario its two environments.
+#: The conf files of the items a stage runs over, by ``stage_main(needs=...)``: a dvc.yaml stage
+#: is a multirun over every environment (``env=env1,env2,...``) or every scenario of its phase, so
+#: it reads every environment file (and the family bases they pull in), and every scenario file.
 ITEM_CONF = {
-    "env": ("conf/env/${key}.yaml", "conf/env/${item}_base.yaml"),
-    "scenario": ("conf/scenario/${key}.yaml", "conf/env/${item.source}.yaml", "conf/env/${item.target}.yaml",
-                 "conf/env/${item.family}_base.yaml"),
+    "env": ("conf/env",),
+    "scenario": ("conf/env", "conf/scenario"),
     "none": (),
 }
 
@@ -361,12 +360,13 @@ def stage_deps(module: str, root: Path = ROOT) -> StageDeps:
 
     conf = _group_files(groups - set(NOT_DEPS) - {"profile", "env", "scenario"}, root)
     folders = {p.relative_to(root).as_posix() for p in (root / "conf").rglob("*") if p.is_dir()}
+    items = set(ITEM_CONF[needs])
     if any(_calls(known[m], "scenario_config") for m in mods if m.startswith("stages.") and m != "stages._common"):
-        conf |= {"conf/scenario/" + p.name for p in (root / "conf/scenario").glob("*.yaml")}
-        conf |= {"conf/env/" + p.name for p in (root / "conf/env").glob("*.yaml")}
+        items |= set(ITEM_CONF["scenario"])
+    for folder in items:
+        conf |= {p.relative_to(root).as_posix() for p in (root / folder).glob("*.yaml")}
     listed = _collapse(conf, folders, root, "*.yaml")
-    item = [i for i in ITEM_CONF[needs] if not any(i.startswith(f + "/") for f in listed)]  # a folder holds it
-    return StageDeps(module, tuple(python), ("conf/config.yaml", "conf/profile", *listed, *item))
+    return StageDeps(module, tuple(python), ("conf/config.yaml", "conf/profile", *listed))
 
 
 def _dvc(root: Path) -> dict:

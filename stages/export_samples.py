@@ -35,7 +35,7 @@ def read_knowledge(stage: Stage, seed: int) -> SourceKnowledge:
     """The source knowledge learn_source saved for seed ``seed`` of the scenario's source."""
     source = stage.scenario.source.name
     tensors, _ = stage.read(load_model, f"{stage.cfg.paths.source}/{source}/{seed_file('knowledge', seed)}",
-                            f"learn_source@{source}")
+                            "learn_source")
     return SourceKnowledge.from_arrays({k: v.numpy() for k, v in tensors.items()})
 
 
@@ -47,7 +47,7 @@ def target_samples(stage: Stage, env, seed: int, explored) -> tuple[Samples, int
     """
     tr, samples, dann_seed = datlan_target_samples(env, stage.cfg.agents.datlan_mf, make_rng(seed, EXPLORER, env.name))
     if not np.array_equal(tr.state, np.stack(explored["state"])):
-        raise RuntimeError(f"{env.name} seed {seed}: the random episodes differ from explore@{env.name}'s")
+        raise RuntimeError(f"{env.name} seed {seed}: the random episodes differ from what explore wrote for {env.name}")
     return samples, dann_seed
 
 
@@ -78,7 +78,7 @@ def run(stage: Stage) -> None:
     scenario = stage.scenario
     target = make_env(scenario.target)
     transitions = stage.read(read_frame, f"{stage.cfg.paths.explore}/{target.name}/{TRANSITIONS}",
-                             f"explore@{target.name}", schema="exploration_transitions")
+                             "explore", schema="exploration_transitions")
     columns: dict[str, list] = {}
     dann_seeds = {}
     for seed, (parts, dann_seed) in zip(stage.seeds, map_seeds(stage, samples_seed, stage.seeds, target, transitions,

@@ -70,7 +70,7 @@ def skills_seed(stage: Stage, seed: int, env, transitions: pd.DataFrame) -> tupl
     agent = build_skills(stage, env, seed)
     explored = transitions[transitions["seed"] == seed]
     if not np.array_equal(np.stack(explored["state"]), agent.transitions_.state):
-        raise RuntimeError(f"{env.name} seed {seed}: GSL's random episodes differ from explore@{env.name}'s")
+        raise RuntimeError(f"{env.name} seed {seed}: GSL's random episodes differ from what explore wrote for {env.name}")
     states = node_states(env, agent)  # (N, d)
     stage.log_run(env.name, GSL.name, seed, nodes=agent.graph_.n_nodes, regions=agent.regions_.n_regions,
                   options=agent.options_.n_options)
@@ -82,7 +82,7 @@ def skills_seed(stage: Stage, seed: int, env, transitions: pd.DataFrame) -> tupl
 def run(stage: Stage) -> None:
     env = make_env(stage.env)
     transitions = stage.read(read_frame, f"{stage.cfg.paths.explore}/{env.name}/{TRANSITIONS}",
-                             f"explore@{env.name}", schema="exploration_transitions")
+                             "explore", schema="exploration_transitions")
     rows = {k: [] for k in ("env", "seed", "node", "state", "skill_id")}
     built = map_seeds(stage, skills_seed, stage.seeds, env, transitions, what=env.name)
     for seed, (states, labels, _, _) in zip(stage.seeds, built):
@@ -99,7 +99,7 @@ def run(stage: Stage) -> None:
 def read_skill_ids(stage: Stage, env_name: str) -> pd.DataFrame:
     """The skill ids extract_skills saved for ``env_name``."""
     return stage.read(read_frame, f"{stage.cfg.paths.skills}/{env_name}/{SKILL_IDS}",
-                      f"extract_skills@{env_name}", schema="skill_ids")
+                      "extract_skills", schema="skill_ids")
 
 
 def learn_gsl(stage: Stage, env: World, seed: int, skill_ids: pd.DataFrame) -> tuple[GSL, LearningRecord]:
@@ -108,8 +108,8 @@ def learn_gsl(stage: Stage, env: World, seed: int, skill_ids: pd.DataFrame) -> t
     record = learn_record(agent, env, seed, stage.cfg.profile.n_episodes)
     saved = skill_ids[skill_ids["seed"] == seed].sort_values("node")["skill_id"].to_numpy()
     if not np.array_equal(saved, agent.regions_.labels):
-        raise RuntimeError(f"{env.name} seed {seed}: GSL's regions differ from extract_skills@{env.name}'s; "
-                           f"rerun `dvc repro extract_skills@{env.name}`")
+        raise RuntimeError(f"{env.name} seed {seed}: GSL's regions differ from what extract_skills wrote for {env.name}; "
+                           "rerun `dvc repro extract_skills`")
     return agent, record
 
 

@@ -69,9 +69,9 @@ def filter_seed(stage: Stage, seed: int, samples: pd.DataFrame, predictions: pd.
 def run(stage: Stage) -> None:
     scenario = stage.scenario
     samples = stage.read(read_frame, f"{stage.cfg.paths.samples}/{scenario.name}/{SAMPLES}",
-                         f"export_samples@{scenario.name}", schema="samples")
+                         "export_samples", schema="samples")
     predictions = stage.read(read_frame, f"{stage.cfg.paths.dann}/{scenario.name}/{PREDICTIONS}",
-                             f"train_dann@{scenario.name}", schema="dann_predictions")
+                             "train_dann", schema="dann_predictions")
     frames = map_seeds(stage, filter_seed, stage.seeds, samples, predictions, what=scenario.name)
     with stage.output(f"{stage.cfg.paths.knn}/{scenario.name}") as out:
         write_table(out / KEPT, pd.concat(frames, ignore_index=True), "kept_samples",

@@ -83,11 +83,11 @@ def run(stage: Stage) -> None:
     scenario = stage.scenario
     env = make_env(scenario.target)
     samples = f"{stage.cfg.paths.samples}/{scenario.name}/{SAMPLES}"
-    dann_seeds = stage.read(read_metadata, samples, f"export_samples@{scenario.name}")["dann_seeds"]
+    dann_seeds = stage.read(read_metadata, samples, "export_samples")["dann_seeds"]
     predictions = stage.read(read_frame, f"{stage.cfg.paths.dann}/{scenario.name}/{PREDICTIONS}",
-                             f"train_dann@{scenario.name}", schema="dann_predictions")
+                             "train_dann", schema="dann_predictions")
     kept = stage.read(read_frame, f"{stage.cfg.paths.knn}/{scenario.name}/{KEPT}",
-                      f"filter_knn@{scenario.name}", schema="kept_samples")
+                      "filter_knn", schema="kept_samples")
     agents = [a for a in TRANSFER_AGENTS if a in scenario.agents]
     runs = [(name, seed) for seed in stage.seeds for name in agents]
     learned = map_seeds(stage, learn_transfer, runs, env, predictions, kept, dann_seeds, what=scenario.name)

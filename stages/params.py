@@ -38,7 +38,7 @@ import hashlib
 import json
 import re
 import sys
-from collections.abc import Mapping, Sequence
+from collections.abc import Collection, Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -210,7 +210,8 @@ def _covered(key: str, cli: Sequence[str]) -> bool:
     return False
 
 
-def overrides_from_params(cfg: Any, cli: Sequence[str], profile: str | None, repo: Path = Path(".")) -> list[str]:
+def overrides_from_params(cfg: Any, cli: Sequence[str], profile: str | None, repo: Path = Path("."),
+                          reads: Collection[str] | None = None) -> list[str]:
     """The Hydra overrides that the edits of ``repo/params.yaml`` make, for a stage's run.
 
     Parameters
@@ -223,6 +224,9 @@ def overrides_from_params(cfg: Any, cli: Sequence[str], profile: str | None, rep
         The run's profile choice.
     repo : Path
         The folder the stage runs in.
+    reads : collection of str, optional
+        The groups the stage reads (``stage_main(reads=...)``): edits elsewhere are left out, as
+        the stage never sees them (DVC does not rerun it for them either). All by default.
 
     Returns
     -------
@@ -250,7 +254,8 @@ def overrides_from_params(cfg: Any, cli: Sequence[str], profile: str | None, rep
     record = read_record(text)
     if record is None:
         raise ConfigError(f"{PARAMS_FILE} holds config values but not the header `# mirror of conf/ for profile P, "
-                          "sha256 ...` that tells its edits apart: regenerate it with `python -m stages.params --write`")
+                          "sha256 ...` that tells its edits apart: regenerate it with "
+                          "`python -m stages.params --write`")
     if digest(values) == record.sha:  # unedited: it must be what conf/ composes now
         if profile != record.profile:
             return []  # the mirror of another profile, unedited: nothing to apply
@@ -265,7 +270,8 @@ def overrides_from_params(cfg: Any, cli: Sequence[str], profile: str | None, rep
                           f"changed since it was generated for profile {record.profile}: the edits cannot be told "
                           "from conf/'s changes. Run `python -m stages.params --write --reset` and make your edits "
                           "again (dvc exp run -S KEY=VALUE)")
-    return [format_override(k, v) for k, v in sorted(edits(values, base).items()) if not _covered(k, cli)]
+    return [format_override(k, v) for k, v in sorted(edits(values, base).items())
+            if not _covered(k, cli) and (reads is None or any(k.startswith(r + ".") for r in reads))]
 
 
 def _stale_message(stale: Mapping[str, Any], now: Mapping[str, Any]) -> str:

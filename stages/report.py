@@ -42,12 +42,12 @@ def method_inputs(stage: Stage, scenario) -> MethodScenario:
     seed = stage.seeds[0]
     source, target, name = scenario.source.name, scenario.target.name, scenario.name
     skills = stage.read(read_frame, f"{stage.cfg.paths.skills}/{source}/{SKILL_IDS}",
-                        f"extract_skills@{source}", schema="skill_ids")
+                        "extract_skills", schema="skill_ids")
     skills = skills[skills["seed"] == seed]
     samples = stage.read(read_frame, f"{stage.cfg.paths.samples}/{name}/{SAMPLES}",
-                         f"export_samples@{name}", schema="samples")
+                         "export_samples", schema="samples")
     predictions = stage.read(read_frame, f"{stage.cfg.paths.dann}/{name}/{PREDICTIONS}",
-                             f"train_dann@{name}", schema="dann_predictions")
+                             "train_dann", schema="dann_predictions")
     in_target = predictions[(predictions["seed"] == seed) & (predictions["domain"] == "target")]
     cells = in_target.merge(samples[samples["domain"] == "target"], on=["seed", "index"])
     regions = (
@@ -66,10 +66,10 @@ def room_accuracy(stage: Stage, scenario) -> pd.DataFrame | None:
 
     name = scenario.name
     samples = stage.read(read_frame, f"{stage.cfg.paths.samples}/{name}/{SAMPLES}",
-                         f"export_samples@{name}", schema="samples")
+                         "export_samples", schema="samples")
     predictions = stage.read(read_frame, f"{stage.cfg.paths.dann}/{name}/{PREDICTIONS}",
-                             f"train_dann@{name}", schema="dann_predictions")
-    kept = stage.read(read_frame, f"{stage.cfg.paths.knn}/{name}/{KEPT}", f"filter_knn@{name}", schema="kept_samples")
+                             "train_dann", schema="dann_predictions")
+    kept = stage.read(read_frame, f"{stage.cfg.paths.knn}/{name}/{KEPT}", "filter_knn", schema="kept_samples")
     return scenario_room_accuracy(name, room_labels(source.layout), room_labels(target.layout), samples, predictions,
                                   kept)
 
@@ -79,7 +79,7 @@ def run(stage: Stage) -> None:
     for name in available("scenario"):
         scenario = stage.scenario_config(name)
         scenario_stage = stage.for_scenario(scenario)  # its seeds: the scenario's world set may run fewer
-        folder, producer = f"{stage.cfg.paths.metrics}/{name}", f"compute_metrics@{name}"
+        folder, producer = f"{stage.cfg.paths.metrics}/{name}", "compute_metrics"
         metrics.append(scenario_stage.read(read_frame, f"{folder}/{METRICS}", producer, schema="metrics"))
         curves.append(scenario_stage.read(read_frame, f"{folder}/{CURVES}", producer, schema="learning_curves"))
         method.append(method_inputs(scenario_stage, scenario))

@@ -2,7 +2,7 @@
 
     python -m stages.repro                            # the profile params.yaml names (plain `make repro`)
     python -m stages.repro --profile smoke            # the whole DAG on the smoke profile
-    python -m stages.repro --profile paper train_dann@S3   # extra arguments go to dvc repro
+    python -m stages.repro --profile paper train_dann      # extra arguments go to dvc repro
     python -m stages.repro --workers 1                # one worker process per stage (DATLAN_WORKERS)
 
 The profile is the ``profile`` parameter in ``params.yaml``; every stage's command carries it

@@ -72,7 +72,7 @@ def train_seed(stage: Stage, seed: int, samples: pd.DataFrame, dann_seeds: dict)
 
 def run(stage: Stage) -> None:
     name = stage.scenario.name
-    path, producer = f"{stage.cfg.paths.samples}/{name}/{SAMPLES}", f"export_samples@{name}"
+    path, producer = f"{stage.cfg.paths.samples}/{name}/{SAMPLES}", "export_samples"
     samples = stage.read(read_frame, path, producer, schema="samples")
     dann_seeds = stage.read(read_metadata, path, producer)["dann_seeds"]
     metadata = stage.metadata(scenario=name)

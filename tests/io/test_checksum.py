@@ -25,12 +25,12 @@ def _parquet(path):
     write_table(path, {"scenario": ["S1", "S2"], "agent": ["gsl", "sarsa"], "seed": [0, 1],
                        "metric": ["jumpstart", "jumpstart"], "value": [1.5, None]}, "metrics",
                 metadata={"profile": "smoke", "seeds": [0, 1]})
-    return lambda p: read_table(p, "metrics", producer="compute_metrics@S1")
+    return lambda p: read_table(p, "metrics", producer="compute_metrics")
 
 
 def _safetensors(path):
     save_model(path, {"w": np.arange(6, dtype=np.float32).reshape(2, 3), "b": np.ones(2)}, metadata={"profile": "smoke"})
-    return lambda p: load_model(p, producer="train_dann@S1")
+    return lambda p: load_model(p, producer="train_dann")
 
 
 def _mcap(path):
@@ -39,7 +39,7 @@ def _mcap(path):
             log.write("/explore/env1/seed_0", "exploration_step", {
                 "seed": 0, "episode": episode, "t": 0, "state": [0.0, 0.0], "action": 3, "reward": -1.0,
                 "next_state": [0.0, 1.0], "done": False})
-    return lambda p: list(read_mcap(p, producer="explore@env1"))
+    return lambda p: list(read_mcap(p, producer="explore"))
 
 
 def _graph(path):
@@ -47,7 +47,7 @@ def _graph(path):
     graph.add_edge(0, 1, weight=2.0)
     graph.nodes[0]["region"], graph.nodes[1]["region"] = 0, 1
     write_graph(path, graph)
-    return lambda p: read_graph(p, producer="extract_skills@env1")
+    return lambda p: read_graph(p, producer="extract_skills")
 
 
 KINDS = {"m.parquet": _parquet, "m.safetensors": _safetensors, "e.mcap": _mcap, "g.json": _graph}
@@ -139,5 +139,5 @@ def test_a_corrupt_upstream_file_names_the_stage_that_makes_it(tmp_path):
     raw = bytearray(path.read_bytes())
     raw[len(raw) // 3] ^= 0x10
     path.write_bytes(bytes(raw))
-    with pytest.raises(CorruptArtifactError, match=r"samples.parquet: corrupt: .*'compute_metrics@S1'"):
+    with pytest.raises(CorruptArtifactError, match=r"samples.parquet: corrupt: .*'compute_metrics'"):
         reader(path)

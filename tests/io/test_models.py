@@ -66,8 +66,8 @@ def test_pickle_and_torch_save_refused(tmp_path):
     with pytest.raises(CorruptArtifactError, match="pickle file, which can run code.*datlan.io.save_model"):
         load_model(tmp_path / "p.pkl")
     torch.save(_state_dict(), tmp_path / "m.pt")
-    with pytest.raises(CorruptArtifactError, match=r"torch.save \(zip of pickles\).*dvc repro train_dann@S1"):
-        load_model(tmp_path / "m.pt", producer="train_dann@S1")
+    with pytest.raises(CorruptArtifactError, match=r"torch.save \(zip of pickles\).*dvc repro train_dann"):
+        load_model(tmp_path / "m.pt", producer="train_dann")
 
 
 @pytest.mark.parametrize("damage, match", [

@@ -166,7 +166,7 @@ def test_a_datlan_file_without_its_checksum_is_corrupt(tmp_path):
     pq.write_table(to_arrow(_curves(), "learning_curves").replace_schema_metadata(
         {b"datlan.schema": b"learning_curves", b"datlan.schema_version": b"1"}), path)
     with pytest.raises(CorruptArtifactError, match="no datlan_sha256 checksum field"):
-        read_table(path, "learning_curves", producer="learn_target@S1")
+        read_table(path, "learning_curves", producer="learn_target")
 
 
 def test_foreign_parquet_without_schema_is_refused(tmp_path):
@@ -200,8 +200,8 @@ def test_corrupt_file_is_refused(tmp_path, damage):
         path.write_bytes(b"")
     else:  # footer length points outside the file
         path.write_bytes(raw[:-8] + b"\xff\xff\xff\x7f" + raw[-4:])
-    with pytest.raises(CorruptArtifactError, match=r"c\.parquet: .*dvc repro learn_source@env1"):
-        read_table(path, "learning_curves", producer="learn_source@env1")
+    with pytest.raises(CorruptArtifactError, match=r"c\.parquet: .*dvc repro learn_source"):
+        read_table(path, "learning_curves", producer="learn_source")
 
 
 def test_error_survives_pickling():

@@ -1,7 +1,8 @@
-"""bench/grid.py: the stage instances of dvc.yaml in DAG order, a scenario slice, the projection."""
+"""bench/grid.py: the items of every dvc.yaml stage in DAG order, a scenario slice, the projection."""
 
 from __future__ import annotations
 
+import re
 from pathlib import Path
 
 import yaml
@@ -11,11 +12,13 @@ from bench.grid import Instance, Timing, instances, project
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def test_the_grid_is_every_stage_instance_of_dvc_yaml_in_dag_order():
+def test_the_grid_is_every_item_of_every_dvc_yaml_stage_in_dag_order():
     grid = instances(ROOT)
     dvc = yaml.safe_load((ROOT / "dvc.yaml").read_text())
-    variables = {k: v for entry in dvc["vars"] if isinstance(entry, dict) for k, v in entry.items()}
-    expected = sum(len(variables[body["foreach"][2:-1]]) for body in dvc["stages"].values() if "foreach" in body)
+    items = next(e["items"] for e in dvc["vars"] if isinstance(e, dict) and "items" in e)
+    expected = sum(len(items[group].split(",")) for body in dvc["stages"].values()
+                   for group in re.findall(r"=\$\{items\.(\w+)\}", body["cmd"]))
+    assert expected > len(dvc["stages"])
     assert len(grid) == expected + 1  # + report
     assert len({i.name for i in grid}) == len(grid)
     order = list(dvc["stages"])
@@ -26,8 +29,8 @@ def test_the_grid_is_every_stage_instance_of_dvc_yaml_in_dag_order():
 def test_a_slice_holds_exactly_what_its_scenarios_need():
     names = [i.name for i in instances(ROOT, ["S1", "S5"])]
     assert names == [
-        "explore@env1", "explore@env2", "explore@game1", "explore@game2",
-        "extract_skills@env1", "extract_skills@env2", "extract_skills@game1", "extract_skills@game2",
+        "explore@env1", "explore@game1", "explore@env2", "explore@game2",
+        "extract_skills@env1", "extract_skills@game1", "extract_skills@env2", "extract_skills@game2",
         "learn_source@env1", "learn_source@game1",
         "export_samples@S1", "export_samples@S5", "train_dann@S1", "train_dann@S5", "filter_knn@S1", "filter_knn@S5",
         "learn_baselines@env2", "learn_baselines@game2",

@@ -109,7 +109,7 @@ def test_tiny_repository_whole_groups_collapse(tmp_path):
     got = deps.stage_deps("stages.one", root)
     assert "datlan/agents" in got.python  # both lazy classes now: every module of the package
     # every agent file and the report's own defaults (paper/p.yaml): whole folders
-    assert got.conf == ("conf/config.yaml", "conf/profile", "conf/agent", "conf/report", *deps.ITEM_CONF["env"])
+    assert got.conf == ("conf/config.yaml", "conf/profile", "conf/agent", "conf/env", "conf/report")
 
 
 def test_static_imports_cover_what_a_stage_loads():
@@ -139,7 +139,7 @@ def _doctored(tmp_path: Path) -> Path:
         shutil.copytree(ROOT / folder, tmp_path / folder, ignore=shutil.ignore_patterns("__pycache__"))
     text = (ROOT / "dvc.yaml").read_text()
     explore = text.index("  explore:")
-    text = text[:explore] + text[explore:].replace("        - conf/agent/gsl.yaml\n", "        - conf/dann\n", 1)
+    text = text[:explore] + text[explore:].replace("      - conf/agent/gsl.yaml\n", "      - conf/dann\n", 1)
     (tmp_path / "dvc.yaml").write_text(text)
     return tmp_path
 
@@ -172,15 +172,6 @@ def test_command_exit_codes(tmp_path):
     assert command("--check", "--root", str(root)).returncode == 0
 
 
-def _instances(dvc: dict, name: str) -> list[str]:
-    """The instances of stage ``name`` (``explore@env1``; ``report``)."""
-    stage = dvc["stages"][name]
-    if "foreach" not in stage:
-        return [name]
-    items = {k: v for entry in dvc["vars"] if isinstance(entry, dict) for k, v in entry.items()}
-    return [f"{name}@{key}" for key in items[stage["foreach"].removeprefix("${").removesuffix("}")]]
-
-
 def _covers(entries: list[str], file: str) -> bool:
     return any(file == e or file.startswith(e + "/") for e in entries)
 
@@ -190,32 +181,20 @@ def _covers(entries: list[str], file: str) -> bool:
 def test_dvc_status_flags_exactly_the_stages_that_import_an_edited_module(tmp_path):
     """In a copy, a dvc.lock is written for placeholder outputs (``dvc commit``, no stage runs);
     appending a comment to one datlan module then makes ``dvc status`` flag exactly the stages
-    whose computed deps hold it. The copy's ``foreach`` lists keep one scenario's chain (its two
-    environments): every instance of a stage has the same code deps, and DVC costs about 0.5 s
-    of CPU per stage instance (the whole DAG: about 60 s)."""
+    whose computed deps hold it (one DVC stage per phase: ten stages)."""
     copy = tmp_path / "repo"
     copy.mkdir()
     copy_tracked(ROOT, copy)
     dvc = yaml.safe_load((ROOT / "dvc.yaml").read_text())
-    lists = next(entry for entry in dvc["vars"] if isinstance(entry, dict))
-    scenario, chain = next(iter(lists["scenarios"].items()))
-    for key in ("envs", "sources", "targets"):
-        lists[key] = {k: v for k, v in lists[key].items() if k in (chain["source"], chain["target"])}
-        assert lists[key], key
-    lists["scenarios"] = {scenario: chain}
-    (copy / "dvc.yaml").write_text(yaml.safe_dump(dvc, sort_keys=False))
     paths = yaml.safe_load((copy / "conf/paths/default.yaml").read_text())["paths"]
     for name, stage in dvc["stages"].items():
-        body = stage.get("do", stage)
-        for out in body["outs"]:
+        for out in stage["outs"]:
             out = out if isinstance(out, str) else next(iter(out))
             if out.startswith("${paths.reports}"):
                 continue  # git tracks reports/: the copy has it
-            root = out.split("}")[0].removeprefix("${paths.")
-            for instance in _instances(dvc, name):
-                folder = copy / paths[root] / instance.split("@")[1]
-                folder.mkdir(parents=True, exist_ok=True)
-                (folder / "placeholder.txt").write_text(instance)
+            folder = copy / paths[out.split("}")[0].removeprefix("${paths.")]
+            folder.mkdir(parents=True, exist_ok=True)
+            (folder / "placeholder.txt").write_text(name)
     env = {**os.environ, "DVC_NO_ANALYTICS": "1", "GIT_AUTHOR_NAME": "t", "GIT_AUTHOR_EMAIL": "t@t",
            "GIT_COMMITTER_NAME": "t", "GIT_COMMITTER_EMAIL": "t@t"}
 
@@ -231,8 +210,8 @@ def test_dvc_status_flags_exactly_the_stages_that_import_an_edited_module(tmp_pa
     edited = "datlan/metrics/learned.py"  # in a package only compute_metrics and report reach
     computed = deps.computed(copy)  # the copy's deps lists are the committed ones
     assert deps.check(copy) == []
-    expected = {i for name, entries in computed.items() if _covers(entries, edited) for i in _instances(dvc, name)}
-    every = {i for name in dvc["stages"] for i in _instances(dvc, name)}
+    expected = {name for name, entries in computed.items() if _covers(entries, edited)}
+    every = set(dvc["stages"])
     assert expected and expected < every  # the edit must tell some stages from others
     with open(copy / edited, "a") as f:
         f.write("# an edit that changes no behaviour\n")

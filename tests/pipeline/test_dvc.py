@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import functools
 import re
 from pathlib import Path
 
@@ -21,9 +20,14 @@ PHASES = ["explore", "extract_skills", "learn_source", "export_samples", "train_
           "learn_baselines", "learn_target", "compute_metrics", "report"]
 
 
-@functools.cache
-def _family(env: str) -> str:
-    return compose([f"env={env}"]).env.__class__.__name__.removesuffix("Config").lower()
+#: The items of each phase's multirun: the Hydra choice and the dvc.yaml list.
+ITEMS = {"explore": ("env", "envs"), "extract_skills": ("env", "envs"), "learn_source": ("env", "sources"),
+         "learn_baselines": ("env", "targets"), **{name: ("scenario", "scenarios") for name in (
+             "export_samples", "train_dann", "filter_knn", "learn_target", "compute_metrics")}}
+
+
+def _items(group: str) -> list[str]:
+    return VARS["items"][group].split(",")
 
 
 @pytest.fixture(scope="module")
@@ -36,8 +40,7 @@ def test_stages_are_the_phases_in_order():
 
 
 def test_every_stage_runs_its_own_app():
-    for name, stage in DVC["stages"].items():
-        body = stage.get("do", stage)
+    for name, body in DVC["stages"].items():
         assert body["cmd"].startswith(f"python -m stages.{name} "), name
         assert (ROOT / "stages" / f"{name}.py").is_file()
         assert f"stages/{name}.py" in body["deps"]
@@ -45,8 +48,7 @@ def test_every_stage_runs_its_own_app():
 
 
 def test_stages_depend_on_the_stage_modules_they_import():
-    for name, stage in DVC["stages"].items():
-        body = stage.get("do", stage)
+    for name, body in DVC["stages"].items():
         source = (ROOT / "stages" / f"{name}.py").read_text()
         imported = set(re.findall(r"^from stages\.(\w+) import", source, re.M))
         imported |= {m for line in re.findall(r"^from stages import (.+)$", source, re.M) for m in line.split(", ")}
@@ -54,43 +56,33 @@ def test_stages_depend_on_the_stage_modules_they_import():
             assert f"stages/{module}.py" in body["deps"], f"{name} imports stages.{module}"
 
 
+def test_each_phase_is_one_multirun_over_its_items():
+    for name, stage in DVC["stages"].items():
+        assert "foreach" not in stage, name
+        if name not in ITEMS:
+            assert " -m " not in stage["cmd"].removeprefix(f"python -m stages.{name}"), name
+            continue
+        choice, group = ITEMS[name]
+        assert f" -m {choice}=${{items.{group}}} " in stage["cmd"], name
+        assert stage["cmd"].endswith(" hydra/launcher=basic"), name  # one job after the other, seeds on the workers
+
+
 def test_scenarios_match_conf(scenarios):
-    assert list(VARS["scenarios"]) == list(scenarios)
-    for name, item in VARS["scenarios"].items():
-        assert item["source"] == scenarios[name].source.name
-        assert item["target"] == scenarios[name].target.name
-        assert item["family"] == _family(item["source"]) == _family(item["target"])
+    assert _items("scenarios") == list(scenarios)
 
 
 def test_environment_lists_match_scenarios(scenarios):
-    sources = {s.source.name for s in scenarios.values()}
-    targets = {s.target.name for s in scenarios.values()}
-    assert set(VARS["sources"]) == sources
-    assert set(VARS["targets"]) == targets
-    assert set(VARS["envs"]) == sources | targets
-    for group in ("envs", "sources", "targets"):
-        for env, family in VARS[group].items():
-            assert family == _family(env), env
-            assert (CONF_DIR / "env" / f"{family}_base.yaml").is_file()
+    sources = list(dict.fromkeys(s.source.name for s in scenarios.values()))
+    targets = list(dict.fromkeys(s.target.name for s in scenarios.values()))
+    assert sorted(_items("sources")) == sorted(sources)
+    assert sorted(_items("targets")) == sorted(targets)
+    assert _items("envs") == _items("sources") + _items("targets")
+    for env in _items("envs"):
+        assert (CONF_DIR / "env" / f"{env}.yaml").is_file(), env
 
 
-def _expand(text: str, key: str, item) -> str:
-    text = text.replace("${key}", key)
-    if isinstance(item, dict):
-        text = re.sub(r"\$\{item\.(\w+)\}", lambda m: item[m.group(1)], text)
-    else:
-        text = text.replace("${item}", str(item))
+def _expand(text: str) -> str:
     return re.sub(r"\$\{paths\.(\w+)\}", lambda m: PATHS[m.group(1)], text)
-
-
-def _instances():
-    for name, stage in DVC["stages"].items():
-        if "foreach" in stage:
-            group = stage["foreach"].removeprefix("${").removesuffix("}")
-            for key, item in VARS[group].items():
-                yield f"{name}@{key}", stage["do"], key, item
-        else:
-            yield name, stage, "", None
 
 
 def _paths(entries) -> list[str]:
@@ -104,12 +96,12 @@ def test_paths_are_the_stage_defaults():
 
 def test_every_dependency_exists_or_is_made_upstream():
     outputs = {}
-    for name, body, key, item in _instances():
+    for name, body in DVC["stages"].items():
         for out in _paths(body.get("outs", [])) + _paths(body.get("metrics", [])):
-            outputs[_expand(out, key, item)] = name
-    for name, body, key, item in _instances():
+            outputs[_expand(out)] = name
+    for name, body in DVC["stages"].items():
         for dep in body["deps"]:
-            path = _expand(dep, key, item)
+            path = _expand(dep)
             made = any(out == path or out.startswith(path + "/") for out in outputs)
             assert (ROOT / path).exists() or made, f"{name}: dependency {path} neither exists nor is an output"
 

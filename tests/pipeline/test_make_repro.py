@@ -54,11 +54,11 @@ def test_the_same_profile_by_name_writes_nothing_either(fake_dvc, tmp_path):
 
 def test_another_profile_rewrites_only_the_profile_line_and_says_so(fake_dvc, tmp_path, caplog):
     with caplog.at_level(logging.INFO, logger="stages.repro"):
-        repro.main(["--profile", "medium", "train_dann@S3"])
+        repro.main(["--profile", "medium", "train_dann"])
     assert (tmp_path / "params.yaml").read_text() == "# a comment kept as it is\nprofile: medium\n"
     assert any("rewrites a tracked file" in r.getMessage() for r in caplog.records)
     (args, _), = fake_dvc
-    assert args[-3:] == ["dvc", "repro", "train_dann@S3"]
+    assert args[-3:] == ["dvc", "repro", "train_dann"]
 
 
 def test_workers_go_to_the_environment_never_to_dvc(fake_dvc, monkeypatch):
@@ -97,13 +97,13 @@ def _lock(md5s: dict[str, str]) -> str:
 
 
 def test_lock_differences_name_the_stages_whose_outputs_changed():
-    committed = _lock({"explore@env1": "aaa", "train_dann@S1": "bbb", "report": "ccc"})
+    committed = _lock({"explore": "aaa", "train_dann": "bbb", "report": "ccc"})
     assert lock_differences(committed, committed) == []
-    regenerated = _lock({"explore@env1": "aaa", "train_dann@S1": "bbd", "learn_target@S1": "eee"})
+    regenerated = _lock({"explore": "aaa", "train_dann": "bbd", "learn_target": "eee"})
     assert lock_differences(committed, regenerated) == [
-        "learn_target@S1: in the regenerated dvc.lock only",
+        "learn_target: in the regenerated dvc.lock only",
         "report: in the committed dvc.lock only",
-        "train_dann@S1: data/train_dann@S1 (md5 bbb -> bbd)",
+        "train_dann: data/train_dann (md5 bbb -> bbd)",
     ]
 
 

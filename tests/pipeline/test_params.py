@@ -143,6 +143,16 @@ def test_the_command_line_beats_params_yaml(tmp_path):
     assert params.overrides_from_params(_cfg("profile=default"), ("knn=default",), "default", tmp_path) == []
 
 
+def test_a_stage_takes_only_the_edits_of_the_groups_it_reads(tmp_path):
+    path = _generated(tmp_path)
+    _edit(path, "k", "5", "7")
+    _edit(path, "n_steps", "2000", "500")
+    cfg = _cfg("profile=default")
+    assert params.overrides_from_params(cfg, (), "default", tmp_path, reads=("knn",)) == ["knn.k=7"]
+    assert params.overrides_from_params(cfg, (), "default", tmp_path, reads=("metrics",)) == []
+    assert params.overrides_from_params(cfg, (), "default", tmp_path) == ["dann.n_steps=500", "knn.k=7"]
+
+
 def test_a_key_conf_does_not_have_is_refused_naming_it(tmp_path):
     path = _generated(tmp_path)
     path.write_text(path.read_text().replace("  k: 5\n", "  k: 5\n  kk: 3\n"))
@@ -173,7 +183,8 @@ def test_a_mirror_conf_has_left_behind_is_refused_naming_the_keys(tmp_path):
 def test_a_profile_line_changed_by_hand_keeps_the_edits_on_the_new_profile(tmp_path):
     path = _generated(tmp_path)  # the default profile's mirror
     _edit(path, "k", "5", "7")
-    path.write_text(path.read_text().replace("\nprofile: default\n", "\nprofile: smoke\n"))  # dvc exp run -S profile=smoke
+    # as `dvc exp run -S profile=smoke` leaves it
+    path.write_text(path.read_text().replace("\nprofile: default\n", "\nprofile: smoke\n"))
     assert params.overrides_from_params(_cfg("profile=smoke"), (), "smoke", tmp_path) == ["knn.k=7"]
 
 

@@ -3,7 +3,7 @@
 One module-scoped run of the DAG (``python -m stages.repro --profile smoke``, what
 ``make repro PROFILE=smoke`` runs) in a temporary git repository made of the tracked files,
 with the large set cut to L1 (:data:`LARGE_KEPT`): L2-L4 run S2-S4's stages and commands on
-other worlds, so they add 24 stage instances and nothing the DAG does not already check
+other worlds, so they add 24 multirun jobs and nothing the DAG does not already check
 (tests/pipeline/test_dvc.py checks every scenario's wiring; L1 keeps the seed cap of the large
 set, ``profile.max_seeds``, in the run, and a report over scenarios of different seed counts);
 then: every declared output exists, a second ``dvc repro`` has nothing to do, rerunning a
@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import hashlib
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -38,12 +39,9 @@ def _cut_large_set(repo: Path) -> None:
     """Drop the large set's scenarios and worlds but :data:`LARGE_KEPT` from the copy's DAG."""
     dvc_file = repo / "dvc.yaml"
     dvc = yaml.safe_load(dvc_file.read_text())
-    for entry in dvc["vars"]:
-        if isinstance(entry, dict):
-            for table in ("envs", "sources", "targets", "scenarios"):
-                if table in entry:
-                    entry[table] = {k: v for k, v in entry[table].items()
-                                    if not (k.startswith(("large_", "L")) and k not in LARGE_KEPT)}
+    items = next(entry["items"] for entry in dvc["vars"] if isinstance(entry, dict) and "items" in entry)
+    for group, text in items.items():
+        items[group] = ",".join(k for k in text.split(",") if not (k.startswith(("large_", "L")) and k not in LARGE_KEPT))
     dvc_file.write_text(yaml.safe_dump(dvc, sort_keys=False))
     for path in (repo / "conf" / "scenario").glob("L*.yaml"):
         if path.stem not in LARGE_KEPT:
@@ -89,11 +87,22 @@ def _declared_outputs(repo: Path) -> list[Path]:
 
 def test_every_stage_made_its_outputs(repo):
     outs = _declared_outputs(repo)
-    assert len(outs) > 60
     missing = [str(p.relative_to(repo)) for p in outs if not p.exists()]
     assert not missing
     assert (repo / "reports" / "README.md").read_text().strip()
     assert (repo / "reports" / "metrics.json").is_file()
+    # every job of every phase's multirun wrote its item's folder, and nothing else
+    dvc = yaml.safe_load((repo / "dvc.yaml").read_text())
+    items = next(e["items"] for e in dvc["vars"] if isinstance(e, dict) and "items" in e)
+    paths = yaml.safe_load((repo / "conf/paths/default.yaml").read_text())["paths"]
+    checked = 0
+    for body in dvc["stages"].values():
+        for group in re.findall(r"=\$\{items\.(\w+)\}", body["cmd"]):
+            (out,) = body["outs"]
+            root = repo / paths[out.removeprefix("${paths.").removesuffix("}")]
+            assert sorted(p.name for p in root.iterdir()) == sorted(items[group].split(",")), root
+            checked += 1
+    assert checked == len(dvc["stages"]) - 1  # all but the report
 
 
 def test_the_large_set_runs_the_seeds_its_cap_allows(repo):
@@ -127,7 +136,7 @@ def test_two_scenario_multirun_writes_the_same_artifacts(repo):
     before = [_digests(f) for f in folders]
     _run([sys.executable, "-m", "stages.train_dann", "-m", "scenario=S1,S5", "profile=smoke"], repo)
     assert [_digests(f) for f in folders] == before
-    sweeps = list((repo / "logs" / "multirun" / "train_dann").iterdir())
+    sweeps = sorted((repo / "logs" / "multirun" / "train_dann").iterdir())  # time-stamped: the last is this one
     jobs = sorted(p.name for p in sweeps[-1].iterdir() if p.is_dir())
     assert jobs == ["0_profile=smoke,scenario=S1", "1_profile=smoke,scenario=S5"]
     assert "up to date" in _run([sys.executable, "-m", "dvc", "status"], repo).stdout

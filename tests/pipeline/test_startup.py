@@ -1,8 +1,8 @@
 """What a stage start costs: the libraries each stage imports, and Hydra composing once.
 
-Every DVC stage is a fresh ``python -m stages.NAME`` process, so import time and config
-composition are paid once per stage instance (76 on the smoke DAG; docs/developing.md, "Suite
-time"). These tests keep the heavy libraries where they are needed: matplotlib only where a
+Every DVC stage is a fresh ``python -m stages.NAME`` process (a multirun over its phase's
+items), so import time is paid once per stage and config composition once per item
+(docs/developing.md, "Suite time"). These tests keep the heavy libraries where they are needed: matplotlib only where a
 figure is drawn, torch only where the DANN runs, networkx only where a graph is built.
 """
 
@@ -13,12 +13,10 @@ import subprocess
 import sys
 
 import pytest
-from hydra import compose as hydra_compose
-from hydra import initialize_config_dir
-from hydra._internal.hydra import Hydra
+import yaml
 
 import datlan.io
-from stages._common import CONF_DIR, _sets_hydra_mode, _without_mode_probe, available
+from stages._common import CONF_DIR, compose
 
 ROOT = CONF_DIR.parent
 HEAVY = ("matplotlib", "networkx", "torch", "scipy.stats", "mcap", "safetensors")
@@ -66,34 +64,27 @@ def test_each_stage_imports_only_the_libraries_it_uses():
     assert "matplotlib" not in dann, dann  # only the report stage draws
 
 
-def test_conf_never_sets_hydra_mode():
-    # The premise of _without_mode_probe: Hydra's probe would find no mode in conf/.
-    with initialize_config_dir(config_dir=str(CONF_DIR), version_base="1.3"):
-        choices = [[f"profile={p}"] for p in available("profile")]
-        choices += [[f"hydra/launcher={launcher}"] for launcher in available("hydra/launcher")]
-        for overrides in choices:
-            assert hydra_compose("config", overrides, return_hydra_config=True).hydra.mode is None, overrides
+def _stage(module: str, *args: str, cwd=ROOT) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, "-m", f"stages.{module}", *args], cwd=cwd, capture_output=True, text=True)
 
 
-@pytest.mark.parametrize(("args", "sets"), [
-    (["scenario=S1"], False),
-    (["-m", "scenario=S1,S2", "hydra.job.name=x"], False),
-    (["scenario=S1", "hydra.mode=MULTIRUN"], True),
-    (["+hydra.mode=RUN"], True),
-    (["hydra.mode_extra=1"], False),
-])
-def test_a_command_line_setting_hydra_mode_is_recognised(args, sets):
-    assert _sets_hydra_mode(args) is sets
+def test_cfg_job_prints_the_config_the_overrides_compose():
+    done = _stage("train_dann", "scenario=S3", "dann.n_steps=7", "--cfg", "job")
+    assert done.returncode == 0, done.stderr
+    cfg = yaml.safe_load(done.stdout)
+    assert cfg["scenario"]["source"]["name"] == compose(["scenario=S3"]).scenario.source.name
+    assert cfg["dann"]["n_steps"] == 7
 
 
-def test_mode_probe_is_skipped_only_without_hydra_mode_and_restored():
-    probe = Hydra.get_mode
-    with _without_mode_probe(["scenario=S1"]):
-        assert Hydra.get_mode is not probe
-        assert Hydra.get_mode(None, "config", ["scenario=S1"]) is None
-    assert Hydra.get_mode is probe
-    with _without_mode_probe(["hydra.mode=MULTIRUN"]):
-        assert Hydra.get_mode is probe
-    with pytest.raises(RuntimeError), _without_mode_probe([]):
-        raise RuntimeError("a failing app")
-    assert Hydra.get_mode is probe
+def test_multirun_flag_after_the_overrides_runs_every_job(tmp_path):
+    out = tmp_path / "explore"
+    done = _stage("explore", "env=game1,game2", "profile=smoke", f"paths.explore={out}", f"paths.tmp={tmp_path / 'tmp'}",
+                  "paths.allow_outside_repo=true", f"hydra.sweep.dir={tmp_path / 'logs'}", "-m")
+    assert done.returncode == 0, done.stderr
+    assert sorted(p.name for p in out.iterdir()) == ["game1", "game2"]
+
+
+def test_shell_completion_is_not_taken_for_an_override():
+    done = _stage("train_dann", "-sc", "install=bash")
+    assert done.returncode == 0, done.stderr
+    assert "complete" in done.stdout

@@ -28,10 +28,10 @@ def calls(monkeypatch):
 
 def test_each_subcommand_calls_its_entry_point_with_the_rest_of_the_arguments(calls):
     argv = list(sys.argv)
-    assert cli.main(["repro", "--profile", "smoke", "train_dann@S3"]) == 3
+    assert cli.main(["repro", "--profile", "smoke", "train_dann"]) == 3
     assert cli.main(["inspect", "data/explore/env1", "--head", "2"]) == 2
     assert cli.main(["report", "profile=smoke"]) == 0
-    assert calls == [("repro", ["--profile", "smoke", "train_dann@S3"]), ("inspect", ["data/explore/env1", "--head", "2"]),
+    assert calls == [("repro", ["--profile", "smoke", "train_dann"]), ("inspect", ["data/explore/env1", "--head", "2"]),
                      ("report", ["datlan report", "profile=smoke"])]
     assert sys.argv == argv  # the Hydra app's arguments were set for it only
 

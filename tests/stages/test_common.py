@@ -75,22 +75,22 @@ def test_a_stage_runs_the_seeds_of_its_world_set():
 def test_read_missing_file_names_file_and_producer(tmp_path):
     path = tmp_path / "explore" / "env1" / "transitions.parquet"
     with pytest.raises(MissingArtifactError) as err:
-        _stage().read(read_table, path, "explore@env1", schema="exploration_transitions")
+        _stage().read(read_table, path, "explore", schema="exploration_transitions")
     assert str(path) in str(err.value)
-    assert "dvc repro explore@env1" in str(err.value)
+    assert "dvc repro explore" in str(err.value)
 
 
 def test_read_corrupt_file_names_file_and_producer(tmp_path):
     path = tmp_path / "m.parquet"
     path.write_bytes(b"not a parquet file")
     with pytest.raises(CorruptArtifactError) as err:
-        _stage().read(read_table, path, "compute_metrics@S1", schema="metrics")
-    assert str(path) in str(err.value) and "compute_metrics@S1" in str(err.value)
+        _stage().read(read_table, path, "compute_metrics", schema="metrics")
+    assert str(path) in str(err.value) and "compute_metrics" in str(err.value)
 
 
 def test_read_passes_through_good_file(tmp_path):
     write_table(tmp_path / "m.parquet", METRICS, "metrics")
-    table = _stage().read(read_table, tmp_path / "m.parquet", "compute_metrics@S1", schema="metrics")
+    table = _stage().read(read_table, tmp_path / "m.parquet", "compute_metrics", schema="metrics")
     assert table.num_rows == 1
 
 
@@ -401,11 +401,11 @@ def test_an_upstream_artifact_of_another_profile_is_refused(tmp_path, other):
     maker = _explore_stage(tmp_path)
     path = tmp_path / "t.parquet"
     write_table(path, METRICS, "metrics", metadata=maker.metadata(env="env1"))
-    assert len(maker.read(read_frame, path, "explore@env1", schema="metrics")) == 1  # same run: fine
+    assert len(maker.read(read_frame, path, "explore", schema="metrics")) == 1  # same run: fine
     user = _explore_stage(tmp_path, *other)
     with pytest.raises(StaleArtifactError, match=r"t.parquet: was made with (profile|seeds|profile_hash) .*"
-                                                 r"dvc repro explore@env1"):
-        user.read(read_frame, path, "explore@env1", schema="metrics")
+                                                 r"dvc repro explore"):
+        user.read(read_frame, path, "explore", schema="metrics")
 
 
 def test_provenance_is_checked_for_models_and_logs(tmp_path):
@@ -418,9 +418,9 @@ def test_provenance_is_checked_for_models_and_logs(tmp_path):
     with McapWriter(tmp_path / "e.mcap", metadata=maker.metadata()):
         pass
     for reader, name in ((load_model, "m.safetensors"), (lambda p, producer: list(read_mcap(p, producer=producer)), "e.mcap")):
-        maker.read(reader, tmp_path / name, "train_dann@S1")
+        maker.read(reader, tmp_path / name, "train_dann")
         with pytest.raises(StaleArtifactError, match="seeds"):
-            user.read(reader, tmp_path / name, "train_dann@S1")
+            user.read(reader, tmp_path / name, "train_dann")
 
 
 # -- fault injection: SIGKILL at seeded points of a stage's writes, then a rerun ------------------
@@ -486,7 +486,7 @@ def _fault_injection(tmp_path: Path, n_points: int, seed: int) -> None:
         assert killed.returncode == -signal.SIGKILL, (point, killed.stderr[-2000:])
         if (faulty / "explore" / "game1").exists():  # a killed run leaves the previous output whole, or none
             assert _tree(faulty / "explore") == expected, point
-        rerun = _run_killer(-1, _explore_args(faulty))  # what the next `dvc repro explore@game1` runs
+        rerun = _run_killer(-1, _explore_args(faulty))  # what the next `dvc repro explore` runs
         assert rerun.returncode == 0, (point, rerun.stderr[-2000:])
         assert _tree(faulty / "explore") == expected, (point, _explain(clean, faulty))  # byte-identical to the clean run
         assert _clean(faulty / "tmp") and os.listdir(faulty / "explore") == ["game1"], point

@@ -112,7 +112,7 @@ def test_stage_exits_with_the_message_before_any_work(tmp_path):
         ("train_dann", ["scenario=S3", "dann.n_step=5"], "Error: unknown config key 'dann.n_step'"),
         ("filter_knn", ["scenario=S3", "knn.k=0", logs], "Error: config key 'knn.k' must be >= 1, got 0"),
         ("train_dann", ["scenario=S3", logs],
-         "Error: data/samples/S3/samples.parquet: does not exist; it is made by stage 'export_samples@S3'"),
+         "Error: data/samples/S3/samples.parquet: does not exist; it is made by stage 'export_samples'"),
         ("explore", ["env=env1", "profile=smoke", "env.max_steps=-5", logs],  # smoke caps fourroom.max_steps
          "Error: config key 'env.max_steps' is shadowed by the profile"),
     ):

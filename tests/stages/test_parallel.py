@@ -108,7 +108,7 @@ def fail_on_three(stage, seed: int) -> int:
 
 def missing_on_one(stage, seed: int) -> int:
     if seed == 1:
-        raise MissingArtifactError(Path(f"data/x/seed_{seed}.safetensors"), "does not exist", "learn_source@env1")
+        raise MissingArtifactError(Path(f"data/x/seed_{seed}.safetensors"), "does not exist", "learn_source")
     return seed
 
 
@@ -144,7 +144,7 @@ def test_a_failing_seed_is_named():
 
 
 def test_a_missing_artifact_in_a_worker_is_raised_as_it_is():
-    with pytest.raises(MissingArtifactError, match=r"seed_1.safetensors: does not exist.*'learn_source@env1'"):
+    with pytest.raises(MissingArtifactError, match=r"seed_1.safetensors: does not exist.*'learn_source'"):
         map_seeds(_toy(2), missing_on_one, [0, 1, 2])
 
 

@@ -67,7 +67,7 @@ def workdir(tmp_path_factory):
 
 def test_a_stage_without_its_input_names_the_producer(workdir, monkeypatch):
     monkeypatch.chdir(workdir)
-    with pytest.raises(MissingArtifactError, match=r"data/explore/game1/transitions.parquet.*'explore@game1'"):
+    with pytest.raises(MissingArtifactError, match=r"data/explore/game1/transitions.parquet.*'explore'"):
         extract_skills.run(_stage(extract_skills, ("agents.gsl",), "env=game1"))
 
 
