@@ -29,11 +29,15 @@ stages:
     cmd: python -m stages.explore -m env=${items.envs} profile=${profile} hydra/launcher=basic
     params:
       - profile
+      - agents.gsl
     deps:
       - stages/explore.py
       - stages/__init__.py
       - stages/_common.py
       - stages/_parallel.py
+      - stages/deps.py
+      - stages/params.py
+      - stages/provenance.py
       - datlan/__init__.py
       - datlan/agents
       - datlan/config.py
@@ -56,11 +60,15 @@ stages:
     cmd: python -m stages.extract_skills -m env=${items.envs} profile=${profile} hydra/launcher=basic
     params:
       - profile
+      - agents.gsl
     deps:
       - stages/extract_skills.py
       - stages/__init__.py
       - stages/_common.py
       - stages/_parallel.py
+      - stages/deps.py
+      - stages/params.py
+      - stages/provenance.py
       - datlan/__init__.py
       - datlan/agents
       - datlan/config.py
@@ -83,12 +91,17 @@ stages:
     cmd: python -m stages.learn_source -m env=${items.sources} profile=${profile} hydra/launcher=basic
     params:
       - profile
+      - agents.datlan_mf
+      - agents.gsl
     deps:
       - stages/learn_source.py
       - stages/__init__.py
       - stages/_common.py
       - stages/_parallel.py
+      - stages/deps.py
       - stages/extract_skills.py
+      - stages/params.py
+      - stages/provenance.py
       - datlan/__init__.py
       - datlan/agents
       - datlan/config.py
@@ -113,11 +126,15 @@ stages:
     cmd: python -m stages.export_samples -m scenario=${items.scenarios} profile=${profile} hydra/launcher=basic
     params:
       - profile
+      - agents
     deps:
       - stages/export_samples.py
       - stages/__init__.py
       - stages/_common.py
       - stages/_parallel.py
+      - stages/deps.py
+      - stages/params.py
+      - stages/provenance.py
       - datlan/__init__.py
       - datlan/agents
       - datlan/config.py
@@ -143,11 +160,15 @@ stages:
     cmd: python -m stages.train_dann -m scenario=${items.scenarios} profile=${profile} hydra/launcher=basic
     params:
       - profile
+      - dann
     deps:
       - stages/train_dann.py
       - stages/__init__.py
       - stages/_common.py
       - stages/_parallel.py
+      - stages/deps.py
+      - stages/params.py
+      - stages/provenance.py
       - datlan/__init__.py
       - datlan/agents
       - datlan/config.py
@@ -171,11 +192,15 @@ stages:
     cmd: python -m stages.filter_knn -m scenario=${items.scenarios} profile=${profile} hydra/launcher=basic
     params:
       - profile
+      - knn
     deps:
       - stages/filter_knn.py
       - stages/__init__.py
       - stages/_common.py
       - stages/_parallel.py
+      - stages/deps.py
+      - stages/params.py
+      - stages/provenance.py
       - datlan/__init__.py
       - datlan/agents
       - datlan/config.py
@@ -200,12 +225,18 @@ stages:
     cmd: python -m stages.learn_baselines -m env=${items.targets} profile=${profile} hydra/launcher=basic
     params:
       - profile
+      - agents.gsl
+      - agents.sarsa
+      - agents.scl
     deps:
       - stages/learn_baselines.py
       - stages/__init__.py
       - stages/_common.py
       - stages/_parallel.py
+      - stages/deps.py
       - stages/extract_skills.py
+      - stages/params.py
+      - stages/provenance.py
       - datlan/__init__.py
       - datlan/agents
       - datlan/config.py
@@ -231,12 +262,16 @@ stages:
     cmd: python -m stages.learn_target -m scenario=${items.scenarios} profile=${profile} hydra/launcher=basic
     params:
       - profile
+      - agents
     deps:
       - stages/learn_target.py
       - stages/__init__.py
       - stages/_common.py
       - stages/_parallel.py
+      - stages/deps.py
       - stages/export_samples.py
+      - stages/params.py
+      - stages/provenance.py
       - datlan/__init__.py
       - datlan/agents
       - datlan/config.py
@@ -265,10 +300,14 @@ stages:
     cmd: python -m stages.compute_metrics -m scenario=${items.scenarios} profile=${profile} hydra/launcher=basic
     params:
       - profile
+      - metrics
     deps:
       - stages/compute_metrics.py
       - stages/__init__.py
       - stages/_common.py
+      - stages/deps.py
+      - stages/params.py
+      - stages/provenance.py
       - datlan/__init__.py
       - datlan/agents
       - datlan/config.py
@@ -295,10 +334,15 @@ stages:
     cmd: python -m stages.report profile=${profile}
     params:
       - profile
+      - metrics
+      - report
     deps:
       - stages/report.py
       - stages/__init__.py
       - stages/_common.py
+      - stages/deps.py
+      - stages/params.py
+      - stages/provenance.py
       - datlan/__init__.py
       - datlan/agents
       - datlan/config.py

@@ -17,9 +17,10 @@ import yaml
 from hydra import compose as hydra_compose
 from hydra import initialize_config_dir
 
-from datlan.config import ConfigError
+from datlan.config import ALWAYS_READ, ConfigError
 from stages import params
 from stages._common import CONF_DIR, compose, current_profile
+from stages.deps import _stage_main_args
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -250,3 +251,20 @@ def test_a_stage_runs_the_edited_value_and_the_command_line_still_wins(tmp_path)
     done = _explore(tmp_path, "agents.gsl.n_random_episodes=4")
     assert done.returncode == 0, done.stderr
     assert _episodes(tmp_path) == {4}
+
+
+# -- dvc.yaml ------------------------------------------------------------------------------------
+
+
+def _mirrored(group: str) -> bool:
+    return group.split(".")[0] in params.MIRRORED
+
+
+def test_each_dvc_stage_declares_as_params_exactly_the_groups_it_reads():
+    stages = yaml.safe_load((ROOT / "dvc.yaml").read_text())["stages"]
+    for name, stage in stages.items():
+        body = stage.get("do", stage)
+        module = re.search(r"python -m (stages\.\w+)", body["cmd"]).group(1)
+        _, reads = _stage_main_args(ROOT / Path(*module.split(".")).with_suffix(".py"))
+        want = ["profile", *sorted(g for g in {*reads, *ALWAYS_READ} if _mirrored(g))]
+        assert body.get("params") == want, name
