@@ -248,9 +248,13 @@ class Stage:
 
     def metadata(self, **facts: Any) -> dict[str, Any]:
         """What every artifact of this stage records about its run: profile, seeds, a hash of the
-        whole profile config (:func:`profile_hash`), ``facts``."""
+        whole profile config (:func:`profile_hash`), the provenance (``config_hash``, ``code_hash``,
+        ``versions``: :func:`stages.provenance.provenance`, docs/artifacts.md, "Provenance"),
+        ``facts``."""
+        from stages.provenance import provenance
+
         return {"stage": self.name, "profile": self.cfg.profile.name, "seeds": list(self.seeds),
-                "profile_hash": profile_hash(self.cfg.profile), **facts}
+                "profile_hash": profile_hash(self.cfg.profile), **provenance(self.name, self.cfg), **facts}
 
     def check_provenance(self, path: Path, producer: str) -> None:
         """Refuse an upstream artifact made under another profile, other seeds or another profile
@@ -738,10 +742,11 @@ def stage_main(name: str, run: Callable[[Stage], None], needs: Needs, reads: Seq
         try:
             # params.yaml's edits (`dvc exp run -S knn.k=7`) as overrides before the command line's (stages/params.py)
             from stages.params import apply_overrides, overrides_from_params
-            edited = overrides_from_params(cfg, overrides, hydra_cfg.runtime.choices.get("profile"))
+            edited = overrides_from_params(cfg, overrides, hydra_cfg.runtime.choices.get("profile"), reads=reads)
             if edited:
                 apply_overrides(cfg, edited)
-                logging.getLogger(f"stages.{name}").info("params.yaml edits, applied as overrides: %s", " ".join(edited))
+                logging.getLogger(f"stages.{name}").info("params.yaml edits, applied as overrides: %s",
+                                                         " ".join(edited))
             overrides = (*edited, *overrides)
             experiment = to_experiment(cfg, reads, overrides)
             _require(needs, experiment, name)

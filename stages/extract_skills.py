@@ -92,7 +92,7 @@ def run(stage: Stage) -> None:
     with stage.output(f"{stage.cfg.paths.skills}/{env.name}") as out:
         write_table(out / SKILL_IDS, rows, "skill_ids", metadata=stage.metadata(env=env.name))
         for seed, (_, _, graph, arrays) in zip(stage.seeds, built):
-            write_graph(out / seed_file("graph", seed, "json"), graph)
+            write_graph(out / seed_file("graph", seed, "json"), graph, metadata=stage.metadata(env=env.name, seed=seed))
             save_model(out / seed_file("options", seed), arrays, metadata=stage.metadata(env=env.name, seed=seed))
 
 

@@ -94,6 +94,10 @@ def run(stage: Stage) -> None:
     stage.log.info("report: %d scenarios, %d tables, %d figures", len(method), len(report.tables), len(report.figures))
     with stage.output(stage.cfg.paths.reports) as out:
         for relative, text in report.texts.items():
+            if relative == "metrics.json":  # its "provenance" entry: docs/artifacts.md, "Provenance"
+                from stages.provenance import metrics_json
+
+                text = metrics_json(text, stage.metadata())
             write_text(out / relative, text)
         for relative, figure, kwargs in report.figure_files():
             save_figure(figure, out / relative, dpi=kwargs.get("dpi"))

@@ -35,6 +35,7 @@ from pathlib import Path
 from datlan.config import ConfigError
 from datlan.io import write_text
 from stages._common import INTERRUPTED, QUIET_INTERRUPT, available, compose, current_profile
+from stages.provenance import commit_line
 
 __all__ = ["PARAMS_FILE", "WORKERS_VARIABLE", "current_profile", "set_profile", "check_configs", "claims_held",
            "summary", "main"]
@@ -114,11 +115,15 @@ def main(argv: list[str] | None = None) -> int:
     if set_profile(profile):
         log.info("params.yaml: profile %s (was %s). This rewrites a tracked file: the run's dvc.lock and "
                  "reports/ will differ from the committed ones, which are profile %s's.", profile, named, named)
+    from stages.params import regenerate  # params.yaml's mirror of conf/ for this profile, edits kept
+    for line in regenerate(profile, PARAMS_FILE):
+        log.info("%s", line)
     # The stages run `python` from PATH: make it this interpreter's environment.
     env = dict(os.environ, PATH=f"{Path(sys.executable).parent}{os.pathsep}{os.environ.get('PATH', '')}")
     env[QUIET_INTERRUPT] = "1"  # on Ctrl-C the stage ends silently and this process prints the one line
     if args.workers is not None:
         env[WORKERS_VARIABLE] = str(args.workers)
+    commit = commit_line()  # the run's code: in the summary and logs/ only, never in an artifact
     child = subprocess.Popen([sys.executable, "-m", "dvc", "repro", *dvc_args], env=env)
     try:
         code = child.wait()
@@ -128,6 +133,7 @@ def main(argv: list[str] | None = None) -> int:
         print(INTERRUPTED, file=sys.stderr)
         return 130
     wall = time.perf_counter() - start
+    log.info("code: %s", commit)
     for line in summary(profile, code, wall, _reports_folder(profile), since=started):
         log.info("%s", line)
     return code

@@ -81,7 +81,7 @@ def run(stage: Stage) -> None:
         tables = []
         with McapWriter(out / TRAINING, metadata=metadata) as log:
             for seed, (weights, config, messages, frames) in zip(stage.seeds, trained):
-                save_model(out / seed_file("model", seed), weights, metadata=config)
+                save_model(out / seed_file("model", seed), weights, metadata={**metadata, "seed": seed, **config})
                 for k, message in enumerate(messages):
                     log.write(topic("dann", name, f"seed_{seed}"), "dann_epoch", message, index=k)
                 tables.extend(frames)

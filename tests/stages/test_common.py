@@ -302,6 +302,15 @@ _SLEEPER = textwrap.dedent("""
 """)
 
 
+def _ready(proc: subprocess.Popen) -> bool:
+    """Read the child's stdout up to its ``ready`` line (the log lines before it, such as the
+    commit line of docs/artifacts.md, "Provenance", are skipped); ``False`` if it ended first."""
+    for line in proc.stdout:
+        if line.strip() == "ready":
+            return True
+    return False
+
+
 def _default_sigint() -> None:
     """In the child: SIGINT back to its default, so that Python installs KeyboardInterrupt even
     when the suite itself runs as a background job (a shell starts those with SIGINT ignored,
@@ -316,7 +325,7 @@ def test_sigint_and_sigterm_end_with_one_line_and_no_traceback(tmp_path, signum)
     proc = subprocess.Popen([sys.executable, "-c", _SLEEPER, *args], cwd=ROOT, stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True, preexec_fn=_default_sigint)
     try:
-        assert proc.stdout.readline().strip() == "ready"
+        assert _ready(proc)
         proc.send_signal(signum)
         out, err = proc.communicate(timeout=60)
     finally:
@@ -535,7 +544,7 @@ def test_under_stages_repro_a_stage_ends_silently_and_repro_prints_the_line(tmp_
                             stderr=subprocess.PIPE, text=True, env=dict(os.environ, **{QUIET_INTERRUPT: "1"}),
                             preexec_fn=_default_sigint)
     try:
-        assert proc.stdout.readline().strip() == "ready"
+        assert _ready(proc)
         proc.send_signal(signal.SIGINT)
         _, err = proc.communicate(timeout=60)
     finally:
