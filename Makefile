@@ -31,8 +31,9 @@ repro: $(STAMP)
 verify: $(STAMP)
 	$(BIN)/python -m stages.verify $(if $(VERIFY_VENV),--venv $(VERIFY_VENV))
 
+# --durations: the slowest tests, so that a run shows where the suite's time goes.
 test: $(STAMP)
-	$(BIN)/python -m pytest -n 2 --dist loadfile --no-loadscope-reorder -q
+	$(BIN)/python -m pytest -n 2 --dist loadfile --no-loadscope-reorder -q --durations=12
 
 # The kernels, then the grid slice: S1 and S5 at the paper profile, projected to the whole grid.
 bench: $(STAMP)

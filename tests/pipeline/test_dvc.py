@@ -110,3 +110,11 @@ def test_report_outputs_are_the_report_folders():
     report = compose([]).report
     outs = {Path(p).name for p in _paths(DVC["stages"]["report"]["outs"])}
     assert {report.figure_dir, report.table_dir, report.curve_dir, "README.md"} == outs
+
+
+def test_the_committed_lock_records_exactly_the_stages_of_dvc_yaml():
+    # DVC rewrites a stage's entry of dvc.lock when the stage runs and keeps every other entry,
+    # so the stages of an older dvc.yaml (one per item, before one per phase) would stay in it
+    # and be parsed by DVC at every stage.
+    lock = yaml.safe_load((ROOT / "dvc.lock").read_text())
+    assert sorted(lock["stages"]) == sorted(DVC["stages"])
