@@ -1,16 +1,13 @@
 """The examples in datlan.plots's docstrings run and give what they show.
 
-A module either has examples, all of which pass, or is listed in NO_EXAMPLES with the reason;
-a listed module that gains an example fails here, so that it is moved out of the list and run.
+A module either has examples, all of which pass, or is listed in NO_EXAMPLES with the reason
+(tests/doctest_examples.py).
 """
-
-import doctest
-import importlib
-import pkgutil
 
 import pytest
 
 import datlan.plots as package
+from tests.doctest_examples import check_examples, package_modules
 
 NO_EXAMPLES = {
     # belongs to the GSL part; its pictures are tested in tests/plots/test_region_pictures.py
@@ -22,14 +19,9 @@ NO_EXAMPLES = {
     # shared figure settings and the skill palette; tested in tests/plots/test_style.py
     "datlan.plots.style": "figure settings",
 }
-MODULES = sorted(m.name for m in pkgutil.iter_modules(package.__path__, package.__name__ + "."))
+MODULES = package_modules(package)
 
 
 @pytest.mark.parametrize("name", MODULES)
 def test_docstring_examples(name):
-    result = doctest.testmod(importlib.import_module(name), optionflags=doctest.NORMALIZE_WHITESPACE)
-    if name in NO_EXAMPLES:
-        assert result.attempted == 0, f"{name} has examples now: remove it from NO_EXAMPLES"
-    else:
-        assert result.attempted > 0, f"{name} has no docstring example: add one or list it in NO_EXAMPLES"
-        assert result.failed == 0
+    check_examples(name, NO_EXAMPLES)
