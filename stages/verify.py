@@ -4,9 +4,10 @@
     python -m stages.verify --venv .venv    # reuse this venv: `python -m stages.repro` in the clone
 
 Clones the committed HEAD of this repository (uncommitted changes are not part of it) into a
-temporary folder, runs ``make repro`` there (the profile the committed ``params.yaml`` names,
-from nothing: no DVC cache, no numba cache, and with ``--venv`` absent a venv installed from
-requirements.lock), then checks that the clone's git tree is clean: the regenerated
+temporary folder, removes the clone's ``reports/`` (so that the report stage must remake it:
+with it present, DVC skips the report once its regenerated inputs match dvc.lock), runs ``make
+repro`` there (the profile the committed ``params.yaml`` names, from nothing: no DVC cache, no
+numba cache, and with ``--venv`` absent a venv installed from requirements.lock), then checks that the clone's git tree is clean: the regenerated
 ``reports/`` and ``dvc.lock`` are byte-identical to the committed ones
 (``git status --porcelain``, ``git diff --exit-code``). If not, it names each differing file,
 and for ``dvc.lock`` each stage whose output hashes differ, and keeps the clone for a look.
@@ -72,6 +73,11 @@ def main(argv: list[str] | None = None) -> int:
     if not (clone / "dvc.lock").exists() or not (clone / "reports").is_dir():
         print("verify: the commit holds no dvc.lock or reports/: nothing to compare (commit a `make repro` first)")
         return 2
+    # Every file of reports/ is an output of the report stage (cache: false, tracked by git). With
+    # them present, DVC finds the report's regenerated inputs equal to dvc.lock's and skips the
+    # stage, so the report itself would never be remade: remove them, and the stage must run.
+    shutil.rmtree(clone / "reports")
+    print("verify: removed the clone's reports/, so that the report stage remakes it", flush=True)
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")}
     if args.venv is None:
         make = ["make", "repro"]
