@@ -25,6 +25,7 @@ from __future__ import annotations
 import contextlib
 import dataclasses
 import errno
+import functools
 import logging
 import os
 import shutil
@@ -251,10 +252,16 @@ class Stage:
         whole profile config (:func:`profile_hash`), the provenance (``config_hash``, ``code_hash``,
         ``versions``: :func:`stages.provenance.provenance`, docs/artifacts.md, "Provenance"),
         ``facts``."""
+        return {**self._run_facts, **facts}
+
+    @functools.cached_property
+    def _run_facts(self) -> dict[str, Any]:
+        """:meth:`metadata` without the facts, computed once per stage run: the code and config do
+        not change while it runs, and a learning stage saves a model per (agent, seed)."""
         from stages.provenance import provenance
 
         return {"stage": self.name, "profile": self.cfg.profile.name, "seeds": list(self.seeds),
-                "profile_hash": profile_hash(self.cfg.profile), **provenance(self.name, self.cfg), **facts}
+                "profile_hash": profile_hash(self.cfg.profile), **provenance(self.name, self.cfg)}
 
     def check_provenance(self, path: Path, producer: str) -> None:
         """Refuse an upstream artifact made under another profile, other seeds or another profile
@@ -686,7 +693,7 @@ def write_records(out: Path, records: Sequence[LearningRecord], scenario: str | 
     """
     from datlan.agents.runner import learning_table, outcome_table
     from datlan.io import McapWriter, write_table
-    from datlan.io.mcap import topic, trajectory_steps
+    from datlan.io.mcap import topic, trajectory_columns
 
     write_table(out / CURVES, learning_table(records, scenario), "learning_curves", metadata=metadata)
     write_table(out / EVALUATION, evaluation_table(records, scenario), "evaluation_episodes", metadata=metadata)
@@ -696,8 +703,8 @@ def write_records(out: Path, records: Sequence[LearningRecord], scenario: str | 
             channel = topic("evaluation", scenario or rec.env, rec.agent, f"seed_{rec.seed}")
             run = {"scenario": scenario, "env": rec.env, "agent": rec.agent, "seed": rec.seed}
             for start, trajectory in enumerate(rec.evaluation.trajectories):
-                for step in trajectory_steps(trajectory.states, trajectory.actions, trajectory.rewards, trajectory.done):
-                    log.write(channel, "evaluation_step", run | {"start": start} | step)
+                steps = trajectory_columns(trajectory.states, trajectory.actions, trajectory.rewards, trajectory.done)
+                log.write_rows(channel, "evaluation_step", steps, constant=run | {"start": start})
 
 
 def _require(needs: Needs, cfg: ExperimentConfig, stage: str) -> None:

@@ -54,6 +54,7 @@ __all__ = [
     "decode_message",
     "topic",
     "trajectory_steps",
+    "trajectory_columns",
     "episodes",
 ]
 
@@ -271,6 +272,26 @@ def trajectory_steps(states: Any, actions: Any, rewards: Any, terminated: bool) 
             for t in range(n)]
 
 
+def trajectory_columns(states: Any, actions: Any, rewards: Any, terminated: bool) -> dict[str, np.ndarray]:
+    """:func:`trajectory_steps` as columns, for :meth:`McapWriter.write_rows`: one row per step.
+
+    >>> cols = trajectory_columns([[0.0], [1.0], [2.0]], [1, 0], [-1.0, 5.0], True)
+    >>> cols["return_so_far"].tolist(), cols["done"].tolist(), cols["next_state"].tolist()
+    ([-1.0, 4.0], [False, True], [[1.0], [2.0]])
+    """
+    states = np.asarray(states, dtype=np.float64)
+    actions, rewards = np.asarray(actions), np.asarray(rewards, dtype=np.float64)
+    n = len(actions)
+    if states.ndim != 2 or len(states) != n + 1 or len(rewards) != n:
+        raise ValueError(f"an episode needs states (T+1, d), actions (T,), rewards (T,); got shapes "
+                         f"{states.shape}, {actions.shape}, {rewards.shape}")
+    done = np.zeros(n, dtype=np.bool_)
+    if n:
+        done[-1] = bool(terminated)
+    return {"t": np.arange(n, dtype=np.int64), "state": states[:-1], "action": actions.astype(np.int64),
+            "reward": rewards, "next_state": states[1:], "return_so_far": np.cumsum(rewards), "done": done}
+
+
 def episodes(messages: Iterable[LogMessage], key: str) -> list[dict[str, Any]]:
     """Reassemble per-step messages into episodes: the inverse of :func:`trajectory_steps`.
 
@@ -428,6 +449,70 @@ class McapWriter:
         log_time = index * self.fmt.tick_ns
         self._writer.add_message(channel_id, log_time=log_time, data=data, publish_time=log_time, sequence=index)
         self._next_index[topic] = index + 1
+
+    def write_rows(self, topic: str, schema: str | MessageSchema, columns: Mapping[str, Any],
+                   constant: Mapping[str, Any] | None = None) -> None:
+        """Append ``n`` messages at once: message ``i`` has ``columns[k][i]`` and every ``constant`` field.
+
+        The same bytes as ``n`` calls of :meth:`write` (one per row, default indices), checked a
+        column at a time instead of a value at a time: the replay logs write one message per
+        step, tens of thousands per file, and checking each value alone took most of the time of
+        writing them (docs/developing.md, "Where the paper profile's time goes").
+
+        Parameters
+        ----------
+        topic : str
+            Channel (:func:`topic`).
+        schema : str or MessageSchema
+            Registered message schema of the topic.
+        columns : mapping
+            Field name -> array of ``n`` rows (a field of type ``list<T>`` is an ``(n, k)`` array).
+        constant : mapping, optional
+            Field name -> the value every message carries (for example the run's ``seed``).
+
+        Raises
+        ------
+        SchemaError
+            The fields do not match the schema, a column's rows differ in number, or a value does
+            not fit its type (the error names the column, not the message).
+        """
+        if self._writer is None or self._stack is None:
+            raise RuntimeError("McapWriter.write_rows outside its `with` block")
+        spec = message_schema(schema)
+        constant = dict(constant or {})
+        both = sorted(set(columns) & set(constant))
+        if both:
+            raise ValueError(f"fields {both} are given both as columns and as constants")
+        names, required, fields = _fields(spec)
+        given = {**constant, **columns}
+        where = f"{self.path}: topic {topic!r}"
+        missing = [n for n in required if n not in given]
+        extra = [n for n in given if n not in names]
+        if missing or extra:
+            raise SchemaError(where, f"fields do not match message schema {spec.name!r}: missing {missing}, unexpected {extra}")
+        lengths = {name: len(column) for name, column in columns.items()}
+        if len(set(lengths.values())) > 1:
+            raise SchemaError(where, f"columns differ in length: {lengths}")
+        n = next(iter(lengths.values()), 0)
+        fixed: dict[str, Any] = {}
+        rows: dict[str, list] = {}
+        for name, base, depth, leaf, nullable in fields:
+            if name in constant:
+                if not (nullable and constant[name] is None):
+                    fixed[name] = _encode_value(constant[name], base, depth, leaf, where, name)
+            elif name in columns:
+                if nullable and any(value is None for value in columns[name]):
+                    raise SchemaError(where, f"column {name!r} mixes null and values; give a null field as a constant")
+                rows[name] = _encode_value(columns[name], f"list<{base}>", depth + 1, leaf, where, f"{name} (column)")
+        channel_id = self._channel(topic, spec)
+        first = self._next_index.get(topic, 0)
+        order = sorted(set(fixed) | set(rows))  # json.dumps(sort_keys=True) order, as write() gives
+        for i in range(n):
+            doc = {name: rows[name][i] if name in rows else fixed[name] for name in order}
+            data = json.dumps(doc, separators=(",", ":"), allow_nan=False).encode()
+            log_time = (first + i) * self.fmt.tick_ns
+            self._writer.add_message(channel_id, log_time=log_time, data=data, publish_time=log_time, sequence=first + i)
+        self._next_index[topic] = first + n
 
 
 def write_mcap(

@@ -18,6 +18,7 @@ from datlan.io.mcap import (
     mcap_info,
     read_mcap,
     topic,
+    trajectory_columns,
     trajectory_steps,
     write_mcap,
 )
@@ -102,6 +103,55 @@ def test_trajectory_steps_known_answer():
     assert trajectory_steps(states[:1], np.zeros(0, int), np.zeros(0), terminated=True) == []
     with pytest.raises(ValueError, match=r"states \(T\+1, d\)"):
         trajectory_steps(states, np.array([3, 1]), np.zeros(2), terminated=True)
+
+
+def test_trajectory_columns_are_the_steps_as_columns(rng):
+    for n, terminated in ((5, True), (3, False), (0, True)):
+        states, actions, rewards = rng.normal(size=(n + 1, 2)), rng.integers(0, 4, size=n), rng.normal(size=n)
+        steps = trajectory_steps(states, actions, rewards, terminated)
+        columns = trajectory_columns(states, actions, rewards, terminated)
+        assert set(columns) == set(steps[0]) if steps else all(len(c) == 0 for c in columns.values())
+        for key, column in columns.items():
+            assert len(column) == n
+            for t, step in enumerate(steps):
+                np.testing.assert_array_equal(column[t], step[key])
+    with pytest.raises(ValueError, match=r"states \(T\+1, d\)"):
+        trajectory_columns(np.zeros((3, 2)), np.array([3, 1]), np.zeros(1), terminated=True)
+
+
+@pytest.mark.parametrize("scenario", ["S1", None])
+def test_write_rows_gives_the_bytes_of_one_write_per_message(tmp_path, rng, scenario):
+    """The column writer is the per-message writer, faster: same file bytes, same indices."""
+    trajectories = [(rng.normal(size=(n + 1, 3)) * 10.0 ** rng.integers(-8, 9), rng.integers(0, 5, size=n),
+                     rng.normal(size=n), bool(n % 2)) for n in (4, 1, 0, 7)]
+    run = {"scenario": scenario, "env": "env2", "agent": "gsl", "seed": 3}
+    channels = [topic("evaluation", "S1", "gsl", "seed_3"), topic("evaluation", "S1", "gsl", "seed_4")]
+    with McapWriter(tmp_path / "one.mcap", metadata={"env": "env2"}) as log:
+        for channel in channels:
+            for start, (states, actions, rewards, done) in enumerate(trajectories):
+                for step in trajectory_steps(states, actions, rewards, done):
+                    log.write(channel, "evaluation_step", run | {"start": start} | step)
+    with McapWriter(tmp_path / "rows.mcap", metadata={"env": "env2"}) as log:
+        for channel in channels:
+            for start, (states, actions, rewards, done) in enumerate(trajectories):
+                log.write_rows(channel, "evaluation_step", trajectory_columns(states, actions, rewards, done),
+                               constant=run | {"start": start})
+    assert (tmp_path / "rows.mcap").read_bytes() == (tmp_path / "one.mcap").read_bytes()
+    assert len(list(read_mcap(tmp_path / "rows.mcap"))) == 2 * (4 + 1 + 7)
+
+
+def test_write_rows_names_the_bad_column(tmp_path):
+    columns = trajectory_columns(np.zeros((3, 2)), np.array([1, 2]), np.array([-1.0, np.nan]), True)
+    run = {"env": "env2", "agent": "gsl", "seed": 0, "start": 0}
+    with pytest.raises(SchemaError, match="'reward"), McapWriter(tmp_path / "e.mcap") as log:
+        log.write_rows("/e", "evaluation_step", columns, constant=run)
+    with pytest.raises(SchemaError, match="missing \\['seed'\\]"), McapWriter(tmp_path / "e.mcap") as log:
+        log.write_rows("/e", "evaluation_step", columns, constant={"env": "env2", "agent": "gsl", "start": 0})
+    with pytest.raises(SchemaError, match="differ in length"), McapWriter(tmp_path / "e.mcap") as log:
+        log.write_rows("/e", "evaluation_step", columns | {"t": np.arange(3)}, constant=run)
+    with pytest.raises(ValueError, match="both as columns and as constants"), McapWriter(tmp_path / "e.mcap") as log:
+        log.write_rows("/e", "evaluation_step", columns, constant=run | {"t": 0})
+    assert not (tmp_path / "e.mcap").exists()  # a failed write leaves no file
 
 
 def _evaluation_log(path, trajectories):
