@@ -16,7 +16,8 @@ grid is then projected from them, per stage and world family: every instance of 
 first run at the small ``--reference`` profile, and an instance's cost at ``--profile`` is its
 reference cost times the ratio (slice cost at ``--profile``) / (slice cost at the reference)
 of the slice instances of the same stage and family (``learn_target@S3`` scales like
-``learn_target@S1``). The grid's wall time is projected as its projected CPU time times the
+``learn_target@S1``), taken per seed, so that an instance whose world set caps its seeds
+(``profile.max_seeds``: the large Four Room set) is projected at its own seed count. The grid's wall time is projected as its projected CPU time times the
 slice's measured wall / CPU ratio (which carries the parallel workers' speedup and the load).
 """
 
@@ -56,9 +57,13 @@ class Instance:
 
 @dataclasses.dataclass(frozen=True)
 class Timing:
+    """One instance's wall and CPU seconds, and the root seeds it ran (the profile's, capped
+    for its world set: ``profile.max_seeds``)."""
+
     instance: Instance
     wall: float
     cpu: float
+    seeds: int = 1
 
 
 def _items(root: Path) -> dict[str, list[str]]:
@@ -99,6 +104,16 @@ def instances(root: Path, scenarios: list[str] | None = None) -> list[Instance]:
     return out
 
 
+def n_seeds(inst: Instance, profile: str, overrides: list[str] = ()) -> int:
+    """The root seeds ``inst`` runs at ``profile``: its world set's cap (``profile.max_seeds``),
+    as :attr:`stages._common.Stage.seeds` counts them; the report reads every seed."""
+    from stages._common import compose
+
+    cfg = compose([*([inst.choice] if inst.choice else []), f"profile={profile}", *overrides], reads=())
+    world = cfg.env or (cfg.scenario.source if cfg.scenario is not None else None)
+    return len(cfg.profile.seeds if world is None else cfg.profile.seeds_in(world.world_set))
+
+
 def run_instance(root: Path, inst: Instance, profile: str, overrides: list[str]) -> Timing:
     """Run one stage instance in ``root``; fail with its output if it fails."""
     from stages.repro import set_profile
@@ -116,27 +131,36 @@ def run_instance(root: Path, inst: Instance, profile: str, overrides: list[str])
     if done.returncode != 0:
         raise SystemExit(f"{' '.join(args[1:])} failed ({done.returncode}):\n{done.stderr[-4000:]}")
     cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
-    return Timing(inst, wall, cpu)
+    return Timing(inst, wall, cpu, n_seeds(inst, profile, overrides))
 
 
-def project(reference: list[Timing], slice_small: list[Timing], slice_big: list[Timing]) -> dict[str, float]:
+def project(reference: list[Timing], slice_small: list[Timing], slice_big: list[Timing],
+            big_seeds: dict[str, int] | None = None) -> dict[str, float]:
     """Projected CPU seconds of every grid instance at the big profile (see the module docstring).
 
     ``reference``: every grid instance at the small profile; ``slice_small`` and ``slice_big``:
-    the slice's instances at the small and the big profile.
-    """
-    def by_kind(timings):
-        kinds: dict[tuple[str, str], float] = {}
-        for t in timings:
-            kinds[t.instance.stage, t.instance.family] = kinds.get((t.instance.stage, t.instance.family), 0.0) + t.cpu
-        return kinds
+    the slice's instances at the small and the big profile; ``big_seeds``: the seeds each
+    instance runs at the big profile (default: as many as at the small one).
 
-    small, big = by_kind(slice_small), by_kind(slice_big)
+    The ratio is taken per seed: a seed's cost at the big profile over its cost at the small
+    one, per stage and world family. An instance whose world set caps its seeds (the large Four
+    Room set runs 5 of the paper's 30) is projected at its own seed count, not the slice's.
+    """
+    def per_seed(timings):
+        kinds: dict[tuple[str, str], list[float]] = {}
+        for t in timings:
+            cpu_seeds = kinds.setdefault((t.instance.stage, t.instance.family), [0.0, 0])
+            cpu_seeds[0] += t.cpu
+            cpu_seeds[1] += t.seeds
+        return {kind: cpu / seeds for kind, (cpu, seeds) in kinds.items()}
+
+    small, big = per_seed(slice_small), per_seed(slice_big)
     projected = {}
     for t in reference:
         kind = (t.instance.stage, t.instance.family)
+        seeds = (big_seeds or {}).get(t.instance.name, t.seeds)
         if kind in small and small[kind] > 0:
-            projected[t.instance.name] = t.cpu * big[kind] / small[kind]
+            projected[t.instance.name] = t.cpu / t.seeds * seeds * big[kind] / small[kind]
         else:  # report: it reads every scenario, and runs once; its cost barely grows with the profile
             projected[t.instance.name] = t.cpu
     return projected
@@ -207,7 +231,8 @@ def main(argv: list[str] | None = None) -> None:
     cpu = lambda a, b: (b.ru_utime - a.ru_utime) + (b.ru_stime - a.ru_stime)  # noqa: E731
     _summary(slice_big, f"slice {args.slice} at {args.profile}")
     wall_big, cpu_big = end_wall - ref_wall, cpu(ref_cpu, end_cpu)
-    projected = project(reference, slice_small, slice_big)
+    big_seeds = {t.instance.name: n_seeds(t.instance, args.profile, args.overrides) for t in reference}
+    projected = project(reference, slice_small, slice_big, big_seeds)
     grid_cpu = sum(projected.values())
     grid_wall = grid_cpu * wall_big / cpu_big
     print(f"reference grid at {args.reference}: wall {ref_wall - start_wall:.0f} s, cpu {cpu(start_cpu, ref_cpu):.0f} s")

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import yaml
 
-from bench.grid import Instance, Timing, instances, project
+from bench.grid import Instance, Timing, instances, n_seeds, project
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -46,3 +46,24 @@ def test_the_projection_scales_each_instance_by_its_stage_and_family():
     big = [Timing(a, 9.0, 20.0), Timing(c, 9.0, 3.0)]
     assert project(reference, small, big) == {"learn_target@S1": 20.0, "learn_target@S3": 60.0,
                                               "learn_target@S5": 3.0, "report": 5.0}
+
+
+def test_the_projection_counts_each_instance_at_its_own_seeds():
+    """A capped world set (5 of 30 seeds) is projected per seed, not at the slice's seed count."""
+    a = Instance("learn_target", "S1", "scenario=S1", "fourroom")
+    capped = Instance("learn_target", "L1", "scenario=L1", "fourroom")
+    reference = [Timing(a, 1.0, 2.0, seeds=2), Timing(capped, 1.0, 4.0, seeds=2)]
+    small = [Timing(a, 1.0, 2.0, seeds=2)]     # 1 CPU second per seed
+    big = [Timing(a, 9.0, 300.0, seeds=30)]    # 10 per seed: a seed costs 10 times as much
+    assert project(reference, small, big, {"learn_target@S1": 30, "learn_target@L1": 5}) == {
+        "learn_target@S1": 300.0, "learn_target@L1": 4.0 / 2 * 5 * 10}
+
+
+def test_seed_counts_follow_the_profile_and_the_world_sets_cap():
+    from stages._common import compose
+
+    paper = compose(["profile=paper"], reads=()).profile
+    large = [s for s in instances(ROOT) if s.key and s.key.startswith("L")]
+    assert large, "the grid has large-set scenarios"
+    assert n_seeds(large[0], "paper") == len(paper.seeds_in("large")) < paper.n_seeds
+    assert n_seeds(Instance("learn_target", "S1", "scenario=S1", "fourroom"), "paper") == paper.n_seeds
