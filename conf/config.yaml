@@ -19,6 +19,8 @@ defaults:
   - profile: default
   # Multiruns run their jobs in parallel on this machine; `hydra/launcher=slurm` for a cluster.
   - override hydra/launcher: local
+  # `--help` opens with the stage's own description (conf/hydra/help/stage.yaml).
+  - override hydra/help: stage
   - _self_
 
 hydra:

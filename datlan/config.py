@@ -95,6 +95,7 @@ __all__ = [
     "validate",
     "check_override_keys",
     "check_shadowed_overrides",
+    "env_override_values",
     "SAFE_NAME",
     "SEED_LIMIT",
     "memory_estimate",
@@ -703,6 +704,35 @@ def validate_experiment(data: Mapping[str, Any], reads: Collection[str] | None =
                 scenario[side] = apply(scenario.get(side))
             data["scenario"] = scenario
     return validate(ExperimentConfig, data)
+
+
+def env_override_values(data: Mapping[str, Any]) -> dict[str, Any]:
+    """The values ``profile.env_overrides`` sets, by dotted key of the environment node they replace.
+
+    Per world kind, every named field of every environment node of that kind (``env``,
+    ``scenario.source``, ``scenario.target``) that the node has: the edits that
+    :func:`validate_experiment` applies, as keys a composed config can be updated with (so that
+    the config a stage records is the one it uses). Fields a node lacks are left out (the
+    profile's validation names them).
+
+    >>> data = {"profile": {"env_overrides": {"fourroom": {"max_steps": 500}}},
+    ...         "env": {"kind": "fourroom", "max_steps": 10000}, "scenario": None}
+    >>> env_override_values(data)
+    {'env.max_steps': 500}
+    """
+    profile = data.get("profile")
+    overrides = profile.get("env_overrides") if isinstance(profile, Mapping) else None
+    if not isinstance(overrides, Mapping):
+        return {}
+    nodes = [("env", data.get("env"))]
+    if isinstance(data.get("scenario"), Mapping):
+        nodes += [(f"scenario.{side}", data["scenario"].get(side)) for side in ("source", "target")]
+    out = {}
+    for where, node in nodes:
+        values = overrides.get(node.get("kind")) if isinstance(node, Mapping) else None
+        if isinstance(values, Mapping):
+            out.update({f"{where}.{k}": v for k, v in values.items() if k in node})
+    return out
 
 
 def check_shadowed_overrides(data: Mapping[str, Any], keys: Sequence[str]) -> None:

@@ -26,6 +26,7 @@ import contextlib
 import dataclasses
 import errno
 import functools
+import inspect
 import logging
 import os
 import shutil
@@ -47,7 +48,7 @@ from omegaconf import DictConfig, OmegaConf
 from tqdm import tqdm
 
 from datlan.config import (ConfigError, ExperimentConfig, check_override_keys, check_shadowed_overrides,
-                           validate_experiment)
+                           env_override_values, validate_experiment)
 from datlan.io.errors import ArtifactError, CorruptArtifactError, MissingArtifactError, StaleArtifactError
 from datlan.rng import make_rng
 
@@ -151,10 +152,33 @@ def to_experiment(cfg: DictConfig, reads: Collection[str] | None = None,
     ``overrides``: the command line it was composed with; a ``key=value`` that the profile's
     ``env_overrides`` would replace is refused (:func:`datlan.config.check_shadowed_overrides`).
     """
+    data = _plain(cfg)
+    check_shadowed_overrides(data, _value_keys(overrides))
+    # The profile's env_overrides go into ``cfg`` itself: the config a stage records in
+    # .hydra/config.yaml (:func:`record_config`) is the one it validates and uses.
+    for key, value in env_override_values(data).items():
+        OmegaConf.update(cfg, key, value, merge=False)
+    return validate_experiment(_plain(cfg), reads)
+
+
+def _plain(cfg: DictConfig) -> dict[str, Any]:
+    """``cfg`` resolved into plain values, without Hydra's own node."""
     data = OmegaConf.to_container(cfg, resolve=True, throw_on_missing=True)
     data.pop("hydra", None)
-    check_shadowed_overrides(data, _value_keys(overrides))
-    return validate_experiment(data, reads)
+    return data
+
+
+def record_config(cfg: DictConfig, hydra_cfg: Any) -> None:
+    """Rewrite the job's ``.hydra/config.yaml`` with ``cfg`` as the stage uses it.
+
+    Hydra saves the config it composed before the app starts; the profile's env overrides and
+    params.yaml's edits are applied after that (:func:`to_experiment`), so the saved file is
+    replaced by the final config, written as Hydra writes it (``OmegaConf.to_yaml``, UTF-8).
+    """
+    if hydra_cfg.output_subdir is None:  # hydra.output_subdir=null: Hydra saved nothing
+        return
+    saved = Path(hydra_cfg.runtime.output_dir) / hydra_cfg.output_subdir / "config.yaml"
+    saved.write_text(OmegaConf.to_yaml(cfg), encoding="utf-8")
 
 
 def compose(overrides: Sequence[str] = (), reads: Collection[str] | None = None) -> ExperimentConfig:
@@ -720,6 +744,13 @@ def _require(needs: Needs, cfg: ExperimentConfig, stage: str) -> None:
         )
 
 
+def stage_description(run: Callable[..., Any]) -> str:
+    """The first paragraph of the docstring of ``run``'s module (``Stage 4, export_samples: ...``),
+    as ``--help`` prints it: ``$`` doubled for the help template's ``string.Template``."""
+    doc = inspect.getdoc(sys.modules[run.__module__]) or ""
+    return " ".join(doc.split("\n\n", 1)[0].split()).replace("$", "$$")
+
+
 def stage_main(name: str, run: Callable[[Stage], None], needs: Needs, reads: Sequence[str]) -> Callable[[], None]:
     """The Hydra app of stage ``name``: ``python -m stages.NAME [overrides] [-m]``.
 
@@ -742,6 +773,9 @@ def stage_main(name: str, run: Callable[[Stage], None], needs: Needs, reads: Seq
         Call it under ``if __name__ == "__main__"``.
     """
 
+    # `--help` opens with the stage's description (conf/hydra/help/stage.yaml reads `${stage_help:}`)
+    OmegaConf.register_new_resolver("stage_help", functools.partial(stage_description, run), replace=True)
+
     @hydra.main(version_base="1.3", config_path=str(CONF_DIR), config_name="config")
     def task(cfg: DictConfig) -> None:
         hydra_cfg = HydraConfig.get()
@@ -756,6 +790,7 @@ def stage_main(name: str, run: Callable[[Stage], None], needs: Needs, reads: Seq
                                                          " ".join(edited))
             overrides = (*edited, *overrides)
             experiment = to_experiment(cfg, reads, overrides)
+            record_config(cfg, hydra_cfg)
             _require(needs, experiment, name)
         except ConfigError as err:  # a config mistake needs its message, not a traceback
             raise SystemExit(f"Error: {err}") from None

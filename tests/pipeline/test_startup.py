@@ -8,6 +8,7 @@ figure is drawn, torch only where the DANN runs, networkx only where a graph is 
 
 from __future__ import annotations
 
+import ast
 import json
 import subprocess
 import sys
@@ -16,6 +17,7 @@ import pytest
 import yaml
 
 import datlan.io
+from datlan.config import ExperimentConfig
 from stages._common import CONF_DIR, compose
 
 ROOT = CONF_DIR.parent
@@ -88,3 +90,45 @@ def test_shell_completion_is_not_taken_for_an_override():
     done = _stage("train_dann", "-sc", "install=bash")
     assert done.returncode == 0, done.stderr
     assert "complete" in done.stdout
+
+
+def _stage_modules() -> list[str]:
+    """The stage apps: the modules of stages/ that build one with ``stage_main(...)``."""
+    return sorted(p.stem for p in (ROOT / "stages").glob("*.py")
+                  if not p.stem.startswith("_") and "\nmain = stage_main(" in p.read_text())
+
+
+def test_every_dvc_stage_is_a_stage_app():
+    assert len(_stage_modules()) == 10, _stage_modules()  # README, "The pipeline": nine phases, phase 7 in two stages
+
+
+@pytest.mark.parametrize("module", _stage_modules())
+def test_help_opens_with_the_stage_description(module):
+    doc = ast.get_docstring(ast.parse((ROOT / "stages" / f"{module}.py").read_text()))
+    first = " ".join(doc.split("\n\n")[0].split())
+    assert first.startswith("Stage ") and f", {module}: " in first, first
+    done = _stage(module, "--help")
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.startswith(first + "\n"), done.stdout[:300]
+    assert "== Configuration groups ==" in done.stdout and "scenario: " in done.stdout  # Hydra's help follows
+
+
+def test_saved_config_is_the_config_the_stage_used(tmp_path):
+    """``.hydra/config.yaml`` holds the profile's env overrides (smoke caps Four Room episodes at 500
+    steps, conf/profile/smoke.yaml), so validating it as it stands gives the stage's config."""
+    from omegaconf import OmegaConf
+
+    from datlan.config import validate
+    from stages._common import to_experiment
+
+    args = ["env=env1", "profile=smoke", f"paths.explore={tmp_path / 'explore'}", f"paths.tmp={tmp_path / 'tmp'}",
+            "paths.allow_outside_repo=true"]
+    done = _stage("explore", *args, f"hydra.run.dir={tmp_path / 'run'}")
+    assert done.returncode == 0, done.stderr
+    saved = OmegaConf.load(tmp_path / "run" / ".hydra" / "config.yaml")
+    used = compose(args)
+    assert saved.env.max_steps == used.env.max_steps == 500
+    assert saved.env.explore_max_steps == used.env.explore_max_steps == 300
+    plain = OmegaConf.to_container(saved, resolve=True)
+    assert validate(ExperimentConfig, plain) == used  # no step left to apply: the saved values are final
+    assert to_experiment(saved) == used
