@@ -49,6 +49,7 @@ stages:
       - datlan/transfer
       - conf/config.yaml
       - conf/profile
+      - conf/agent/engine
       - conf/agent/gsl.yaml
       - conf/env
     outs:
@@ -80,6 +81,7 @@ stages:
       - datlan/transfer
       - conf/config.yaml
       - conf/profile
+      - conf/agent/engine
       - conf/agent/gsl.yaml
       - conf/env
       - ${paths.explore}
@@ -114,6 +116,7 @@ stages:
       - conf/config.yaml
       - conf/profile
       - conf/agent/datlan_mf.yaml
+      - conf/agent/engine
       - conf/agent/gsl.yaml
       - conf/env
       - ${paths.explore}
@@ -248,6 +251,7 @@ stages:
       - datlan/transfer
       - conf/config.yaml
       - conf/profile
+      - conf/agent/engine
       - conf/agent/gsl.yaml
       - conf/agent/sarsa.yaml
       - conf/agent/scl.yaml

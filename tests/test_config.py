@@ -288,3 +288,20 @@ def test_bad_numbers_are_refused_at_composition_naming_the_key(override, key):
 
     with pytest.raises(ConfigError, match=rf"config key '{key}'"):
         compose(["env=env1", override])
+
+
+def test_the_option_engine_is_one_file_composed_into_three_agents():
+    import yaml
+
+    from stages._common import CONF_DIR, compose
+
+    shared = yaml.safe_load((CONF_DIR / "agent" / "engine" / "option.yaml").read_text())
+    for name in ("gsl", "datlan_mf", "datlan_tf"):
+        own = yaml.safe_load((CONF_DIR / "agent" / f"{name}.yaml").read_text())
+        assert "engine" not in own and {"engine@engine": "option"} in own["defaults"], name  # composed, not copied
+    agents = compose(reads=("agents",)).agents
+    engines = {name: getattr(agents, name).engine for name in ("gsl", "datlan_mf", "datlan_tf")}
+    assert {dataclasses.asdict(e) == shared for e in engines.values()} == {True}, engines
+    with pytest.raises(ConfigError, match="agents.datlan_mf.engine.lam"):  # the composed block is each agent's own node
+        compose(["agents.datlan_mf.engine.lam=2"], reads=("agents",))
+    assert compose(["agents.gsl.engine.lam=0.5"], reads=("agents",)).agents.datlan_tf.engine.lam == shared["lam"]

@@ -1,5 +1,9 @@
 # DATL_AN-MF: matching-based fitness (paper section 4.3; the agent of Tables 1-2).
 # Keys are the fields of datlan.agents.datlan.DatlanConfig and its nested configs; docs/transfer.md.
+defaults:
+  - engine@engine: option   # the option engine, shared with GSL (conf/agent/engine/option.yaml)
+  - _self_
+
 name: datlan_mf
 n_random_episodes: 10     # paper section 5 / docs/method.md, DATL_AN: the first 10 episodes act at random; their states are the target samples
 gestation_episodes: 10    # paper section 4.3 / docs/method.md, DATL_AN: transferred skills gestate 10 episodes
@@ -20,14 +24,3 @@ samples:
   include_q: false        # docs/method.md, DATL_AN: target Q-values do not exist before target learning; true is the ablation
   noise: true             # queries see the learning-time reward noise (Combat; Four Room has none)
   gamma: 0.99             # docs/method.md, Learners: discount of the Monte-Carlo target Q-values (include_q only)
-engine:                   # the option engine, as conf/agent/gsl.yaml, so that DATL_AN and GSL differ only by the transfer
-  gamma: 0.99
-  lam: 0.9
-  epsilon: 0.05
-  alpha: 1.0
-  option_alpha: 1.0
-  option_gamma: 0.95
-  subgoal_bonus: 100.0
-  max_option_steps: 50
-  interrupt: true
-  replay_passes: 5
