@@ -474,6 +474,12 @@ def _is_union(tp: Any) -> bool:
     return typing.get_origin(tp) in (typing.Union, types.UnionType)
 
 
+#: Configs whose YAML is not their fields' layout, parsed by their own ``from_mapping``:
+#: ``report`` (conf/report/paper/ gives a paper cell as a number or ``{mean, std}``). Every other
+#: config, ``metrics`` included, is built field by field here (unknown keys, types, ranges).
+_LAYOUT_PARSED = frozenset({"ReportConfig"})
+
+
 def _convert(tp: Any, value: Any, where: str) -> Any:
     """``value`` checked against and converted to the annotation ``tp``."""
     if tp is Any:
@@ -530,7 +536,7 @@ def _convert(tp: Any, value: Any, where: str) -> Any:
             for k, v in value.items()
         }
     if dataclasses.is_dataclass(tp):
-        if hasattr(tp, "from_mapping"):  # a config that reads its own YAML layout checks it too
+        if tp.__name__ in _LAYOUT_PARSED:  # a YAML layout of its own: its parser checks it
             if not isinstance(value, Mapping):
                 raise ConfigError(f"config key '{where}' must be a mapping, got {value!r}")
             try:

@@ -305,3 +305,15 @@ def test_the_option_engine_is_one_file_composed_into_three_agents():
     with pytest.raises(ConfigError, match="agents.datlan_mf.engine.lam"):  # the composed block is each agent's own node
         compose(["agents.datlan_mf.engine.lam=2"], reads=("agents",))
     assert compose(["agents.gsl.engine.lam=0.5"], reads=("agents",)).agents.datlan_tf.engine.lam == shared["lam"]
+
+
+def test_metrics_are_checked_field_by_field_naming_the_key():
+    from stages._common import compose
+
+    with pytest.raises(ConfigError, match=r"unknown config key 'metrics.final_windw' \(did you mean 'final_window'\?\)"):
+        compose(["+metrics.final_windw=10"], reads=("metrics",))
+    with pytest.raises(ConfigError, match=r"config key 'metrics.final_window' must be int, got 'x'"):
+        compose(["metrics.final_window=x"], reads=("metrics",))
+    with pytest.raises(ConfigError, match=r"metrics.confidence must be in \(0, 1\), got 1.5"):
+        compose(["metrics.confidence=1.5"], reads=("metrics",))
+    assert compose(["metrics.transfer_agents=[gsl]"], reads=("metrics",)).metrics.transfer_agents == ("gsl",)
