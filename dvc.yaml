@@ -67,6 +67,7 @@ stages:
       - stages/__init__.py
       - stages/_common.py
       - stages/_parallel.py
+      - stages/_upstream.py
       - stages/deps.py
       - stages/params.py
       - stages/provenance.py
@@ -100,8 +101,8 @@ stages:
       - stages/__init__.py
       - stages/_common.py
       - stages/_parallel.py
+      - stages/_upstream.py
       - stages/deps.py
-      - stages/extract_skills.py
       - stages/params.py
       - stages/provenance.py
       - datlan/__init__.py
@@ -135,6 +136,7 @@ stages:
       - stages/__init__.py
       - stages/_common.py
       - stages/_parallel.py
+      - stages/_upstream.py
       - stages/deps.py
       - stages/params.py
       - stages/provenance.py
@@ -236,8 +238,8 @@ stages:
       - stages/__init__.py
       - stages/_common.py
       - stages/_parallel.py
+      - stages/_upstream.py
       - stages/deps.py
-      - stages/extract_skills.py
       - stages/params.py
       - stages/provenance.py
       - datlan/__init__.py
@@ -257,6 +259,7 @@ stages:
       - conf/agent/scl.yaml
       - conf/env
       - conf/scenario
+      - ${paths.explore}
       - ${paths.skills}
     outs:
       - ${paths.baselines}
@@ -272,8 +275,8 @@ stages:
       - stages/__init__.py
       - stages/_common.py
       - stages/_parallel.py
+      - stages/_upstream.py
       - stages/deps.py
-      - stages/export_samples.py
       - stages/params.py
       - stages/provenance.py
       - datlan/__init__.py

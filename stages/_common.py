@@ -50,7 +50,6 @@ from tqdm import tqdm
 from datlan.config import (ConfigError, ExperimentConfig, check_override_keys, check_shadowed_overrides,
                            env_override_values, validate_experiment)
 from datlan.io.errors import ArtifactError, CorruptArtifactError, MissingArtifactError, StaleArtifactError
-from datlan.rng import make_rng
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -76,8 +75,6 @@ __all__ = [
     "EVALUATION_LOG",
     "seed_file",
     "domain_arrays",
-    "EXPLORER",
-    "learn_record",
     "GROUPS",
     "Stage",
     "available",
@@ -102,12 +99,6 @@ CONF_DIR = Path(__file__).resolve().parents[1] / "conf"
 GROUPS = ("env", "scenario", "agent", "dann", "knn", "metrics", "report", "paths", "profile", "hydra")
 
 Needs = Literal["env", "scenario", "none"]
-
-#: Generator name of the random exploration episodes, shared by every agent that starts with them
-#: (GSL, DATL_AN-MF, DATL_AN-TF): with ``make_rng(seed, EXPLORER, env)`` they all see the explore
-#: stage's episodes (common random numbers), so the per-scenario transfer stages (samples, DANN,
-#: KNN) serve both DATL_AN agents, and GSL and DATL_AN differ only by the transfer.
-EXPLORER = "explore"
 
 # File names inside the stages' output folders, each named once, here (the folders are in
 # conf/paths/); stage modules import them from here so that reading another stage's output does
@@ -660,20 +651,6 @@ def artifact_metadata(path: Path, producer: str | None = None) -> dict[str, Any]
 
         return mcap_info(path, producer=producer).metadata
     return {}
-
-
-def learn_record(agent: Any, env: Any, seed: int, n_episodes: int) -> LearningRecord:
-    """``agent`` learns ``env`` with the shared exploration generator, then is evaluated.
-
-    As :func:`datlan.agents.runner.run_seeds`, except that learning draws from
-    ``make_rng(seed, EXPLORER, env.name)`` (see :data:`EXPLORER`); evaluation keeps the
-    runner's ``make_rng(seed, agent.name, env.name, "eval")``.
-    """
-    from datlan.agents.runner import LearningRecord
-
-    curve = agent.learn(env, n_episodes, make_rng(seed, EXPLORER, env.name))
-    evaluation = agent.evaluate(env, make_rng(seed, agent.name, env.name, "eval"))
-    return LearningRecord(agent.name, env.name, int(seed), curve, evaluation)
 
 
 def record_summary(record: LearningRecord) -> dict[str, float]:

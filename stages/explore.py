@@ -4,8 +4,10 @@
 
 Their transitions build the connectivity graph (extract_skills), are the first learning
 episodes of GSL and DATL_AN (docs/method.md, GSL), and give the target samples of DATL_AN (docs/method.md, DATL_AN). They are
-drawn with the generator GSL and DATL_AN learn with (``stages._common.EXPLORER``), so they are
-exactly those agents' own first episodes; extract_skills and export_samples check this.
+drawn with the explore phase's generator, ``make_rng(seed, "explore", env)``
+(:class:`datlan.agents.runner.PhaseRngs`), which every agent starting with random episodes
+shares: they are exactly those agents' own first episodes in the one-call library path, and
+the later stages read them from here.
 
 Reads
     conf/env/<env>.yaml, the number of random episodes (conf/agent/gsl.yaml).
@@ -20,12 +22,11 @@ from __future__ import annotations
 
 import numpy as np
 
-from datlan.agents.runner import Transitions, explore
+from datlan.agents.runner import EXPLORE, Transitions, explore, phase_rng
 from datlan.envs import make_env
 from datlan.io import write_table
 from datlan.io.mcap import McapWriter, topic
-from datlan.rng import make_rng
-from stages._common import EXPLORER, TRAJECTORIES, TRANSITIONS, Stage, stage_main
+from stages._common import TRAJECTORIES, TRANSITIONS, Stage, stage_main
 from stages._parallel import map_seeds
 
 __all__ = ["run", "main", "explore_seed", "transitions_table", "step_messages"]
@@ -64,7 +65,7 @@ def step_messages(run: Transitions):
 def explore_seed(stage: Stage, seed: int, env) -> Transitions:
     """The random episodes of one seed (a worker's item, :func:`stages._parallel.map_seeds`)."""
     n_episodes = stage.cfg.agents.gsl.n_random_episodes
-    transitions = explore(env, n_episodes, make_rng(seed, EXPLORER, env.name), seed=seed)
+    transitions = explore(env, n_episodes, phase_rng(seed, EXPLORE, env.name), seed=seed)
     returns = transitions.episode_returns()
     stage.log_run(env.name, "random", seed, episodes=n_episodes, steps=len(transitions), mean_return=float(returns.mean()))
     return transitions

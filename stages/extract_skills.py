@@ -2,87 +2,74 @@
 
     python -m stages.extract_skills env=env1
 
-GSL builds its skills from its first ``n_random_episodes`` random episodes (docs/method.md, GSL). This stage
-runs exactly that part of the GSL agent, for every seed, with the generator GSL learns with,
-and saves what it built; learn_source and learn_baselines then learn with the same agent and
-check that it rebuilt these very skills. The random episodes are the explore stage's (same
-generator): this stage checks that too.
+GSL builds its skills from its first ``n_random_episodes`` random episodes (docs/method.md, GSL).
+This stage reads those episodes from explore and calls that phase,
+:func:`datlan.agents.gsl.build_skills`, for every seed, with the skills phase's own generator
+``make_rng(seed, "skills", env)``; learn_source and learn_baselines learn on from what it saves.
 
 Reads
     ``<paths.explore>/<env>/transitions.parquet``, conf/agent/gsl.yaml.
 Writes ``<paths.skills>/<env>/``
     ``graph_seed_<seed>.json`` (node-link connectivity graph; nodes carry ``state`` and
     ``region``), ``skill_ids.parquet`` (schema ``skill_ids``: the region of every graph node),
-    ``options_seed_<seed>.safetensors`` (region adjacency, border nodes, the options' initial
-    weights after the off-policy replay of the random episodes).
+    ``options_seed_<seed>.safetensors`` (every array of the :class:`datlan.agents.gsl.Skills`:
+    graph nodes and edges, regions, region lookup, the options after the off-policy replay of
+    the random episodes; ``Skills.from_arrays`` rebuilds them exactly).
 """
 
 from __future__ import annotations
 
 import networkx as nx
 import numpy as np
-import pandas as pd
 
-from datlan.agents.gsl import GSL
-from datlan.agents.runner import LearningRecord
-from datlan.envs import World, make_env
-from datlan.io import read_frame, save_model, write_graph, write_table
-from datlan.rng import make_rng
-from stages._common import EXPLORER, SKILL_IDS, TRANSITIONS, Stage, learn_record, seed_file, stage_main
+from datlan.agents.gsl import GSL, Skills, build_skills
+from datlan.agents.runner import SKILLS, Transitions, phase_rng
+from datlan.envs import make_env
+from datlan.io import save_model, write_graph, write_table
+from stages._common import SKILL_IDS, Stage, seed_file, stage_main
 from stages._parallel import map_seeds
+from stages._upstream import read_transitions, transitions_of
 
-__all__ = ["run", "main", "skills_seed", "build_skills", "node_states", "labelled_graph", "read_skill_ids", "learn_gsl"]
-
-
-def build_skills(stage: Stage, env, seed: int) -> GSL:
-    """A GSL agent after its random episodes: graph, regions and options built (docs/method.md, GSL)."""
-    agent = GSL(stage.cfg.agents.gsl)
-    agent.learn(env, stage.cfg.agents.gsl.n_random_episodes, make_rng(seed, EXPLORER, env.name))
-    return agent
+__all__ = ["run", "main", "skills_seed", "node_states", "labelled_graph"]
 
 
-def node_states(env, agent: GSL) -> np.ndarray:
+def node_states(env, transitions: Transitions, skills: Skills) -> np.ndarray:
     """The full state ``(N, d)`` of each graph node (nodes live in the scaled space ``d'``).
 
     Every node is the scaled image of a state the random episodes visited; the first such
     state is taken (in Combat, constant dims are equal for all of them anyway).
     """
-    full = np.concatenate([agent.transitions_.state, agent.transitions_.next_state])  # (2T, d)
+    full = np.concatenate([transitions.state, transitions.next_state])  # (2T, d)
     scaled = env.scale(full)  # (2T, d')
     first = {}
     for row, key in enumerate(map(bytes, scaled)):
         first.setdefault(key, row)
-    return full[[first[bytes(node)] for node in agent.graph_.nodes]]
+    return full[[first[bytes(node)] for node in skills.graph.nodes]]
 
 
-def labelled_graph(agent: GSL, states: np.ndarray, env_name: str, seed: int) -> nx.Graph:
+def labelled_graph(skills: Skills, states: np.ndarray, env_name: str, seed: int) -> nx.Graph:
     """The connectivity graph; each node carries its full ``state`` and its ``region``."""
     graph = nx.Graph(env=env_name, seed=seed)
-    for node, (state, region) in enumerate(zip(states, agent.regions_.labels)):
+    for node, (state, region) in enumerate(zip(states, skills.regions.labels)):
         graph.add_node(node, state=state.tolist(), region=int(region))
-    graph.add_weighted_edges_from(agent.graph_.graph.edges(data="weight"))
+    graph.add_weighted_edges_from(skills.graph.graph.edges(data="weight"))
     return graph
 
 
-def skills_seed(stage: Stage, seed: int, env, transitions: pd.DataFrame) -> tuple:
-    """One seed's skills: ``(node states (N, d), region labels (N,), labelled graph, option
+def skills_seed(stage: Stage, seed: int, env, transitions) -> tuple:
+    """One seed's skills: ``(node states (N, d), region labels (N,), labelled graph, skill
     arrays)`` (a worker's item, :func:`stages._parallel.map_seeds`)."""
-    agent = build_skills(stage, env, seed)
-    explored = transitions[transitions["seed"] == seed]
-    if not np.array_equal(np.stack(explored["state"]), agent.transitions_.state):
-        raise RuntimeError(f"{env.name} seed {seed}: GSL's random episodes differ from what explore wrote for {env.name}")
-    states = node_states(env, agent)  # (N, d)
-    stage.log_run(env.name, GSL.name, seed, nodes=agent.graph_.n_nodes, regions=agent.regions_.n_regions,
-                  options=agent.options_.n_options)
-    arrays = {"regions.adjacency": agent.regions_.adjacency, "regions.border": agent.regions_.border,
-              **agent.options_.to_arrays()}
-    return states, agent.regions_.labels, labelled_graph(agent, states, env.name, seed), arrays
+    explored = transitions_of(transitions, seed)
+    skills = build_skills(env, explored, stage.cfg.agents.gsl, phase_rng(seed, SKILLS, env.name))
+    states = node_states(env, explored, skills)  # (N, d)
+    stage.log_run(env.name, GSL.name, seed, nodes=skills.graph.n_nodes, regions=skills.regions.n_regions,
+                  options=skills.options.n_options)
+    return states, skills.regions.labels, labelled_graph(skills, states, env.name, seed), skills.to_arrays()
 
 
 def run(stage: Stage) -> None:
     env = make_env(stage.env)
-    transitions = stage.read(read_frame, f"{stage.cfg.paths.explore}/{env.name}/{TRANSITIONS}",
-                             "explore", schema="exploration_transitions")
+    transitions = read_transitions(stage, env.name)
     rows = {k: [] for k in ("env", "seed", "node", "state", "skill_id")}
     built = map_seeds(stage, skills_seed, stage.seeds, env, transitions, what=env.name)
     for seed, (states, labels, _, _) in zip(stage.seeds, built):
@@ -94,23 +81,6 @@ def run(stage: Stage) -> None:
         for seed, (_, _, graph, arrays) in zip(stage.seeds, built):
             write_graph(out / seed_file("graph", seed, "json"), graph, metadata=stage.metadata(env=env.name, seed=seed))
             save_model(out / seed_file("options", seed), arrays, metadata=stage.metadata(env=env.name, seed=seed))
-
-
-def read_skill_ids(stage: Stage, env_name: str) -> pd.DataFrame:
-    """The skill ids extract_skills saved for ``env_name``."""
-    return stage.read(read_frame, f"{stage.cfg.paths.skills}/{env_name}/{SKILL_IDS}",
-                      "extract_skills", schema="skill_ids")
-
-
-def learn_gsl(stage: Stage, env: World, seed: int, skill_ids: pd.DataFrame) -> tuple[GSL, LearningRecord]:
-    """GSL learns ``env`` for the profile's episodes; its regions must be extract_skills' ones."""
-    agent = GSL(stage.cfg.agents.gsl)
-    record = learn_record(agent, env, seed, stage.cfg.profile.n_episodes)
-    saved = skill_ids[skill_ids["seed"] == seed].sort_values("node")["skill_id"].to_numpy()
-    if not np.array_equal(saved, agent.regions_.labels):
-        raise RuntimeError(f"{env.name} seed {seed}: GSL's regions differ from what extract_skills wrote for {env.name}; "
-                           "rerun `dvc repro extract_skills`")
-    return agent, record
 
 
 main = stage_main("extract_skills", run, needs="env", reads=("agents.gsl",))

@@ -5,11 +5,12 @@ Only the baselines that the scenarios on this target compare run (``scenario.age
     python -m stages.learn_baselines env=env2
 
 The baselines depend only on the target environment (docs/method.md, Scenarios), so each target is learned once,
-whatever scenario compares against it. GSL learns as on a source environment: its random
-episodes are explore's and its skills extract_skills' (checked).
+whatever scenario compares against it. GSL learns as on a source environment: from explore's
+random episodes and extract_skills' skills, with its own learning generator.
 
 Reads
-    ``<paths.skills>/<env>/skill_ids.parquet`` (GSL's check), conf/agent/{sarsa,gsl,scl}.yaml,
+    ``<paths.explore>/<env>/transitions.parquet``, ``<paths.skills>/<env>/options_seed_<seed>.safetensors``
+    (GSL), conf/agent/{sarsa,gsl,scl}.yaml,
     conf/scenario/ (which baselines).
 Writes ``<paths.baselines>/<env>/``
     ``curves.parquet``, ``evaluation.parquet``, ``evaluation.mcap`` (every agent and seed).
@@ -22,9 +23,9 @@ from datlan.agents.sarsa import SarsaLambda
 from datlan.agents.scl import SkillChaining
 from datlan.config import BASELINE_AGENTS
 from datlan.envs import make_env
-from stages.extract_skills import learn_gsl, read_skill_ids
 from stages._common import Stage, available, record_summary, stage_main
 from stages._parallel import map_seeds
+from stages._upstream import learn_gsl, read_transitions
 
 __all__ = ["run", "main", "baseline_agents", "learn_baseline"]
 
@@ -45,13 +46,13 @@ def baseline_agents(stage: Stage, env_name: str) -> list[str]:
     return [agent for agent in BASELINE_AGENTS if agent in wanted]
 
 
-def learn_baseline(stage: Stage, run: tuple[str, int], env, skill_ids) -> LearningRecord:
+def learn_baseline(stage: Stage, run: tuple[str, int], env, transitions) -> LearningRecord:
     """The learning record of one ``(agent, seed)`` run (a worker's item,
     :func:`stages._parallel.map_seeds`)."""
     agent, seed = run
     agents = stage.cfg.agents
-    if agent == "gsl":  # checked against the skills extract_skills saved
-        _, record = learn_gsl(stage, env, seed, skill_ids)
+    if agent == "gsl":  # from explore's episodes and extract_skills' skills
+        _, record = learn_gsl(stage, env, seed, transitions)
     else:
         make = {"sarsa": lambda seed: SarsaLambda(agents.sarsa), "scl": lambda seed: SkillChaining(agents.scl)}
         (record,) = run_seeds(make[agent], env, [seed], stage.cfg.profile.n_episodes)
@@ -61,9 +62,10 @@ def learn_baseline(stage: Stage, run: tuple[str, int], env, skill_ids) -> Learni
 
 def run(stage: Stage) -> None:
     env = make_env(stage.env)
-    skill_ids = read_skill_ids(stage, env.name)
-    runs = [(agent, seed) for agent in baseline_agents(stage, env.name) for seed in stage.seeds]
-    records = map_seeds(stage, learn_baseline, runs, env, skill_ids, what=env.name)
+    agents = baseline_agents(stage, env.name)
+    transitions = read_transitions(stage, env.name) if "gsl" in agents else None
+    runs = [(agent, seed) for agent in agents for seed in stage.seeds]
+    records = map_seeds(stage, learn_baseline, runs, env, transitions, what=env.name)
     with stage.output(f"{stage.cfg.paths.baselines}/{env.name}") as out:
         stage.write_records(out, records, None, env=env.name)
 

@@ -3,11 +3,14 @@
     python -m stages.learn_source env=env1
 
 Source learning depends only on the source environment, so env1 is learned once for S1-S4
-(docs/method.md, Scenarios). GSL rebuilds its skills from its random episodes with the same generator as
-extract_skills; the stage checks that it found the very regions extract_skills saved.
+(docs/method.md, Scenarios). GSL starts from explore's random episodes and extract_skills'
+skills and learns the rest of the episodes with its own learning generator
+(:meth:`datlan.agents.gsl.GSL.learn_from`): the one-call library path
+``GSL.learn(env, n, PhaseRngs.of(seed, "gsl", env))`` gives the same result.
 
 Reads
-    ``<paths.skills>/<env>/skill_ids.parquet``, conf/agent/gsl.yaml.
+    ``<paths.explore>/<env>/transitions.parquet``, ``<paths.skills>/<env>/options_seed_<seed>.safetensors``,
+    conf/agent/gsl.yaml, conf/agent/datlan_mf.yaml (samples).
 Writes ``<paths.source>/<env>/``
     ``gsl_seed_<seed>.safetensors`` (every learned array: top level, options, region lookup),
     ``knowledge_seed_<seed>.safetensors`` (what DATL_AN transfers: the source samples of eq. 3
@@ -24,15 +27,15 @@ from datlan.io import save_model
 from datlan.rng import make_rng
 from stages._common import Stage, record_summary, seed_file, stage_main
 from stages._parallel import map_seeds
-from stages.extract_skills import learn_gsl, read_skill_ids
+from stages._upstream import learn_gsl, read_transitions
 
 __all__ = ["run", "main", "learn_seed"]
 
 
-def learn_seed(stage: Stage, seed: int, env, skill_ids) -> tuple:
+def learn_seed(stage: Stage, seed: int, env, transitions) -> tuple:
     """``(seed, GSL's arrays, the source knowledge's arrays, learning record)`` of one seed (a
     worker's item, :func:`stages._parallel.map_seeds`)."""
-    agent, record = learn_gsl(stage, env, seed, skill_ids)
+    agent, record = learn_gsl(stage, env, seed, transitions)
     # The source samples query the simulator; both DATL_AN agents build them alike (checked in config).
     knowledge = SourceKnowledge.from_gsl(agent, env, make_rng(seed, "source_samples", env.name),
                                          stage.cfg.agents.datlan_mf.samples)
@@ -42,8 +45,8 @@ def learn_seed(stage: Stage, seed: int, env, skill_ids) -> tuple:
 
 def run(stage: Stage) -> None:
     env = make_env(stage.env)
-    skill_ids = read_skill_ids(stage, env.name)
-    learned = map_seeds(stage, learn_seed, stage.seeds, env, skill_ids, what=env.name)
+    transitions = read_transitions(stage, env.name)
+    learned = map_seeds(stage, learn_seed, stage.seeds, env, transitions, what=env.name)
     with stage.output(f"{stage.cfg.paths.source}/{env.name}") as out:
         for seed, arrays, knowledge, _ in learned:
             save_model(out / seed_file("gsl", seed), arrays, metadata=stage.metadata(env=env.name, seed=seed))

@@ -2,19 +2,21 @@
 
     python -m stages.learn_target scenario=S3
 
-Each agent starts from the source knowledge of learn_source and explores with the shared
-generator, so that it sees explore's episodes and builds export_samples' target samples. It does
-not train a DANN of its own: it takes train_dann's skill ids and filter_knn's kept samples and
-mapping for its seed (:class:`datlan.agents.datlan.TransferInputs`), admits skills by its fitness
-(matching for MF, trajectory for TF), sets the options by Algorithm 1, lets them gestate and
-learns the rest of the episodes. The agent checks that its generator draws the DANN seed that
-export_samples recorded (its exploration and queries are the ones the artifacts were made from)
-and this stage that filter_knn's skill ids are train_dann's, so that the transfer artifacts are
-exactly what the agents used.
+Each agent starts from the phases' artifacts (:meth:`datlan.agents.datlan.DatlanAgent.learn_from`):
+learn_source's source knowledge, explore's random episodes of the target, export_samples'
+target samples, and train_dann's skill ids with filter_knn's kept samples and mapping for its
+seed (:class:`datlan.agents.datlan.TransferInputs`). It admits skills by its fitness (matching
+for MF, trajectory for TF), sets the options by Algorithm 1, lets them gestate and learns the
+rest of the episodes with its own learning generator ``make_rng(seed, agent, env, "learn")``.
+The one-call library path, ``DatlanAgent.learn(env, n, PhaseRngs.of(seed, agent, env, scenario))``,
+which trains its own DANN, gives the same result. The stage checks that filter_knn's rows are
+train_dann's samples (one table's indices and skill ids against the other's).
 
 Reads
     ``<paths.source>/<source env>/knowledge_seed_<seed>.safetensors``,
-    ``<paths.samples>/<scenario>/samples.parquet`` (the DANN seeds in its metadata),
+    ``<paths.explore>/<target env>/transitions.parquet``,
+    ``<paths.samples>/<scenario>/samples.parquet`` (the DANN seeds in its metadata) and
+    ``target_samples_seed_<seed>.safetensors``,
     ``<paths.dann>/<scenario>/predictions.parquet``, ``<paths.knn>/<scenario>/kept.parquet``,
     conf/agent/datlan_mf.yaml, datlan_tf.yaml.
 Writes ``<paths.target>/<scenario>/``
@@ -29,13 +31,14 @@ import numpy as np
 import pandas as pd
 
 from datlan.agents.datlan import DatlanAgent, TransferInputs
+from datlan.agents.runner import PhaseRngs
 from datlan.config import TRANSFER_AGENTS
 from datlan.envs import make_env
 from datlan.io import read_frame, read_metadata, save_model
 from datlan.transfer.mapping import InterTaskMapping
-from stages import export_samples
-from stages._common import KEPT, PREDICTIONS, SAMPLES, Stage, learn_record, record_summary, seed_file, stage_main
+from stages._common import KEPT, PREDICTIONS, SAMPLES, Stage, record_summary, seed_file, stage_main
 from stages._parallel import map_seeds
+from stages._upstream import learn_record, read_knowledge, read_target_samples, read_transitions, transitions_of
 
 __all__ = ["run", "main", "transfer_inputs", "learn_transfer"]
 
@@ -63,16 +66,18 @@ def transfer_inputs(predictions: pd.DataFrame, kept: pd.DataFrame, seed: int, da
     return TransferInputs(int(dann_seed), target_labels, mask, mapping)
 
 
-def learn_transfer(stage: Stage, run: tuple[str, int], env, predictions: pd.DataFrame, kept: pd.DataFrame,
-                   dann_seeds: dict) -> tuple:
+def learn_transfer(stage: Stage, run: tuple[str, int], env, transitions: pd.DataFrame, predictions: pd.DataFrame,
+                   kept: pd.DataFrame, dann_seeds: dict) -> tuple:
     """``(learning record, learned arrays)`` of one ``(agent, seed)`` run (a worker's item,
     :func:`stages._parallel.map_seeds`)."""
     name, seed = run
     scenario = stage.scenario
-    knowledge = export_samples.read_knowledge(stage, seed)
+    knowledge = read_knowledge(stage, scenario.source.name, seed)
     transfer = transfer_inputs(predictions, kept, seed, dann_seeds[str(seed)], scenario.name)
-    agent = DatlanAgent(getattr(stage.cfg.agents, name), knowledge, name=name, transfer=transfer)
-    record = learn_record(agent, env, seed, stage.cfg.profile.n_episodes)
+    agent = DatlanAgent(getattr(stage.cfg.agents, name), knowledge, name=name)
+    curve = agent.learn_from(env, transitions_of(transitions, seed), read_target_samples(stage, scenario.name, seed),
+                             transfer, stage.cfg.profile.n_episodes, PhaseRngs.of(seed, name, env.name).learn)
+    record = learn_record(agent, env, seed, curve)
     t = agent.transfer_
     stage.log_run(scenario.name, name, seed, admissible=int(t.admissible.sum()),
                   options=len(t.source_option), **record_summary(record))
@@ -84,13 +89,15 @@ def run(stage: Stage) -> None:
     env = make_env(scenario.target)
     samples = f"{stage.cfg.paths.samples}/{scenario.name}/{SAMPLES}"
     dann_seeds = stage.read(read_metadata, samples, "export_samples")["dann_seeds"]
+    transitions = read_transitions(stage, env.name)
     predictions = stage.read(read_frame, f"{stage.cfg.paths.dann}/{scenario.name}/{PREDICTIONS}",
                              "train_dann", schema="dann_predictions")
     kept = stage.read(read_frame, f"{stage.cfg.paths.knn}/{scenario.name}/{KEPT}",
                       "filter_knn", schema="kept_samples")
     agents = [a for a in TRANSFER_AGENTS if a in scenario.agents]
     runs = [(name, seed) for seed in stage.seeds for name in agents]
-    learned = map_seeds(stage, learn_transfer, runs, env, predictions, kept, dann_seeds, what=scenario.name)
+    learned = map_seeds(stage, learn_transfer, runs, env, transitions, predictions, kept, dann_seeds,
+                        what=scenario.name)
     records = [record for record, _ in learned]
     models = {seed_file(name, seed): arrays for (name, seed), (_, arrays) in zip(runs, learned)}
     with stage.output(f"{stage.cfg.paths.target}/{scenario.name}") as out:

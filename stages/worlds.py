@@ -29,13 +29,13 @@ import sys
 import numpy as np
 from omegaconf import OmegaConf
 
-from datlan.agents.gsl import GSL
+from datlan.agents.gsl import GSL, build_skills
+from datlan.agents.runner import PhaseRngs, explore
 from datlan.envs import make_env
 from datlan.envs.planning import fit_reach, optimal_mean_steps, shortest_steps
 from datlan.envs.layout import parse_layout
 from datlan.envs.rooms import DOORWAY, FourRoomPlan, n_rooms, region_room_nmi, room_labels
-from datlan.rng import make_rng
-from stages._common import CONF_DIR, EXPLORER, compose
+from stages._common import CONF_DIR, compose
 
 __all__ = ["criteria", "world_config", "region_scores", "WorldRow", "world_row", "candidates", "search", "main"]
 
@@ -58,9 +58,11 @@ def world_config(name: str):
 def region_scores(name: str, seeds, env=None) -> np.ndarray:
     """(NMI, number of regions) of GSL's regions for each seed: (len(seeds), 2).
 
-    GSL learns its first ``n_random_episodes`` with ``make_rng(seed, EXPLORER, env)``, as
-    extract_skills' ``build_skills``; the graph nodes are mapped back to cells and compared with
-    the rooms (doorway cells left out). ``env``: a candidate world in place of ``name``'s own.
+    GSL's first phases, as the explore and extract_skills stages run them: its random episodes
+    with the explore generator, its skills with the skills generator
+    (:class:`datlan.agents.runner.PhaseRngs`); the graph nodes are mapped back to cells and
+    compared with the rooms (doorway cells left out). ``env``: a candidate world in place of
+    ``name``'s own.
     """
     cfg = world_config(name)
     env = make_env(cfg.env) if env is None else env
@@ -68,10 +70,11 @@ def region_scores(name: str, seeds, env=None) -> np.ndarray:
     low, span = env.state_low[env.feature_mask], (env.state_high - env.state_low)[env.feature_mask]
     out = []
     for seed in seeds:
-        agent = GSL(cfg.agents.gsl)
-        agent.learn(env, cfg.agents.gsl.n_random_episodes, make_rng(seed, EXPLORER, env.name))
-        states = np.rint(agent.graph_.nodes * span + low)
-        out.append((region_room_nmi(rooms, states, agent.regions_.labels), agent.regions_.n_regions))
+        rngs = PhaseRngs.of(seed, GSL.name, env.name)
+        skills = build_skills(env, explore(env, cfg.agents.gsl.n_random_episodes, rngs.explore), cfg.agents.gsl,
+                              rngs.skills)
+        states = np.rint(skills.graph.nodes * span + low)
+        out.append((region_room_nmi(rooms, states, skills.regions.labels), skills.regions.n_regions))
     return np.array(out, dtype=np.float64).reshape(-1, 2)
 
 

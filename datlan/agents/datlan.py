@@ -23,10 +23,14 @@ The agent learns a target task with the skills of a source agent, moved across b
 
 :class:`SourceKnowledge` is everything the transfer needs from the source (samples, labels,
 option values, region graph), made from a learned :class:`datlan.agents.gsl.GSL`.
-:class:`DatlanAgent` implements the runner's ``Agent`` protocol. By default it computes steps 3-4
-itself; given a :class:`TransferInputs` (what the pipeline's train_dann and filter_knn stages
-wrote for its seed) it takes their results instead, and learns exactly as if it had computed
-them: the DANN is trained once per scenario and seed, not once per agent.
+:class:`DatlanAgent` implements the runner's ``Agent`` protocol. Its phases are functions over
+typed artifacts, each with its own generator (:class:`datlan.agents.runner.PhaseRngs`):
+:func:`datlan.agents.runner.explore` (steps 1, the explore phase GSL shares), :func:`target_samples`
+(step 2), the DANN and :func:`transfer_inputs` (steps 3-4, a :class:`TransferInputs`), and
+:meth:`DatlanAgent.learn_from` (steps 5-9 from those three). :meth:`DatlanAgent.learn` is their
+composition, one call; the pipeline runs them as the explore, export_samples, train_dann,
+filter_knn and learn_target stages, so the DANN is trained once per scenario and seed, not once
+per agent.
 
 Shapes: ``N_S``/``N_T`` source/target samples, ``A``/``A_S`` target/source actions, ``O``/``O_S``
 target/source options, ``R`` source regions, ``G`` option features, ``d`` state dims.
@@ -51,7 +55,15 @@ from datlan.agents.options import (
     region_boxes,
     value_bounds,
 )
-from datlan.agents.runner import Evaluation, LearningCurve, Trajectory, Transitions, explore
+from datlan.agents.runner import (
+    Evaluation,
+    LearningCurve,
+    PhaseRngs,
+    Trajectory,
+    Transitions,
+    explore,
+    learning_rng,
+)
 from datlan.envs.world import World
 from datlan.features.fourier import FourierBasis
 from datlan.skills.nearest import nearest_vote_many
@@ -66,8 +78,8 @@ from datlan.transfer.samples import SampleConfig, Samples, monte_carlo_q, query_
 if TYPE_CHECKING:  # torch loads only when an agent trains its own DANN (the library path)
     from datlan.transfer.dann import DANN
 
-__all__ = ["DatlanConfig", "SourceKnowledge", "TransferInputs", "target_samples", "transfer_inputs", "TransferResult",
-           "DatlanAgent", "target_region_lookup"]
+__all__ = ["DatlanConfig", "SourceKnowledge", "TransferInputs", "target_samples", "draw_dann_seed", "transfer_inputs",
+           "TransferResult", "DatlanAgent", "target_region_lookup"]
 
 
 @dataclass(frozen=True)
@@ -238,9 +250,8 @@ class TransferInputs:
     Attributes
     ----------
     dann_seed : int
-        Seed of the DANN that labelled the samples: the draw the agent's generator makes after
-        building its samples. The agent checks it draws this very seed, which ties the inputs to
-        its exploration and sample queries.
+        Seed of the DANN that labelled the samples (the draw of the DANN phase's generator,
+        ``PhaseRngs.dann``), kept with the inputs as a record.
     target_labels : (N_T,) int64
         DANN skill id of every target sample.
     kept : (N_T,) bool
@@ -254,13 +265,8 @@ class TransferInputs:
     kept: np.ndarray
     mapping: InterTaskMapping
 
-    def check(self, dann_seed: int, n_samples: int, n_actions: int) -> None:
-        """Fail unless these inputs fit an agent that drew ``dann_seed`` and built ``n_samples``
-        target samples of ``n_actions`` actions."""
-        if int(dann_seed) != int(self.dann_seed):
-            raise ValueError(f"the transfer inputs were made with DANN seed {self.dann_seed}, but this agent's "
-                             f"exploration and sample queries lead to seed {dann_seed}: they belong to another "
-                             "run (in the pipeline: rerun export_samples, train_dann and filter_knn)")
+    def check(self, n_samples: int, n_actions: int) -> None:
+        """Fail unless these inputs fit ``n_samples`` target samples of ``n_actions`` actions."""
         if np.asarray(self.kept).dtype != np.bool_:
             raise ValueError(f"transfer inputs: kept must be a bool mask, got dtype {np.asarray(self.kept).dtype}")
         n_kept = int(np.count_nonzero(self.kept))
@@ -276,20 +282,25 @@ class TransferInputs:
             raise ValueError("transfer inputs keep no target sample; the KNN filter keeps all rather than none")
 
 
-def target_samples(env: World, config: DatlanConfig, rng: np.random.Generator) -> tuple[Transitions, Samples, int]:
-    """Steps 1-2 of the agent, and the seed of its DANN: what ``rng`` draws first.
+def target_samples(env: World, transitions: Transitions, config: DatlanConfig, rng: np.random.Generator) -> Samples:
+    """Step 2: the target samples of the random episodes' distinct states (``N_T``, every action
+    tried from each; paper eq. 4).
 
-    Returns the ``config.n_random_episodes`` random episodes, the target samples of their
-    distinct states (``N_T``, every action tried from each), and the next draw of ``rng``, the
-    DANN's seed. Given the same generator, the pipeline (export_samples) gets the agent's very
-    samples and seed.
+    ``rng`` is the samples phase's own generator (``PhaseRngs.samples``: the queries' stochastic
+    outcomes). Pure: the same arguments give the same samples.
     """
-    tr = explore(env, config.n_random_episodes, rng)
+    tr = transitions
+    if len(tr) == 0:
+        raise ValueError(f"{env.name}: no transitions to build target samples from (explore at least one episode)")
     states = unique_states(tr.state)  # (N_T, d)
     q = (monte_carlo_q(tr.episode, tr.state, tr.action, tr.reward, states, env.n_actions, config.samples.gamma)
          if config.samples.include_q else None)
-    samples = query_samples(env, states, rng, config.samples, q)
-    return tr, samples, int(rng.integers(2**31))
+    return query_samples(env, states, rng, config.samples, q)
+
+
+def draw_dann_seed(rng: np.random.Generator) -> int:
+    """The DANN's seed: the first draw of the DANN phase's generator (``PhaseRngs.dann``)."""
+    return int(rng.integers(2**31))
 
 
 def transfer_inputs(dann: DANN, dann_seed: int, source: SourceKnowledge, target: Samples,
@@ -414,21 +425,18 @@ class DatlanAgent:
 
     # -- the transfer (episodes 1-10 and what follows them) ---------------------------------
 
-    def _build(self, env: World, rng: np.random.Generator) -> LearningCurve:
+    def start(self, env: World, transitions: Transitions, target: Samples, inputs: TransferInputs) -> LearningCurve:
+        """Steps 5-8 from the random episodes, their target samples and the DANN's and filter's
+        results; the curve of the random episodes (the sample queries count at their end)."""
         cfg, src = self.config, self.source
+        n_explored = int(transitions.episode_steps().shape[0])
+        if n_explored != cfg.n_random_episodes:
+            raise ValueError(f"{env.name}: the transitions hold {n_explored} random episodes, but the agent's "
+                             f"n_random_episodes is {cfg.n_random_episodes} (explore as many)")
+        inputs.check(len(target), env.n_actions)
         self.env_name_ = env.name
-        tr, target, dann_seed = target_samples(env, cfg, rng)  # on both paths: learning then draws the same numbers
-        self.transitions_ = tr
+        self.transitions_ = tr = transitions
         queries = len(target) * env.n_actions
-        if self.transfer is None:
-            from datlan.transfer.dann import DANN
-
-            self.dann_ = DANN(self.dann).fit(src.samples.x, src.labels, target.x, seed=dann_seed)
-            inputs = transfer_inputs(self.dann_, dann_seed, src, target, self.knn)
-        else:
-            self.dann_ = None
-            inputs = self.transfer
-            inputs.check(dann_seed, len(target), env.n_actions)
         labels, kept, mapping = inputs.target_labels, inputs.kept, inputs.mapping
 
         self.lookup_ = target_region_lookup(env, target.states[kept], labels[kept], src.n_regions, cfg.n_nearest)
@@ -490,6 +498,7 @@ class DatlanAgent:
         steps = tr.episode_steps()
         interactions = np.cumsum(steps, dtype=np.int64)
         interactions[-1] += queries  # the sample queries follow the random episodes
+        self.interactions_ = int(interactions[-1])
         return LearningCurve(np.asarray(tr.episode_returns(), dtype=np.float64), steps, interactions,
                              tr.episode_success(env.params))
 
@@ -521,19 +530,52 @@ class DatlanAgent:
 
     # -- the runner's protocol ----------------------------------------------------------------
 
-    def learn(self, env: World, n_episodes: int, rng: np.random.Generator) -> LearningCurve:
-        """Learn ``n_episodes`` episodes; the first call starts with exploration and transfer."""
-        if n_episodes < 0:
-            raise ValueError(f"n_episodes must be >= 0, got {n_episodes}")
+    def learn_from(self, env: World, transitions: Transitions, target: Samples, inputs: TransferInputs,
+                   n_episodes: int, rng: np.random.Generator) -> LearningCurve:
+        """Learn ``n_episodes`` episodes in all from the random episodes ``transitions``, their
+        target samples and the transfer inputs; ``rng`` is the learning phase's generator."""
+        self._check_episodes(n_episodes)
+        self.dann_ = getattr(self, "dann_", None)
+        first = self.start(env, transitions, target, inputs)
+        return self._concat([first, *self._run(n_episodes - self.config.n_random_episodes, rng)])
+
+    def learn(self, env: World, n_episodes: int, rng: "np.random.Generator | PhaseRngs") -> LearningCurve:
+        """Learn ``n_episodes`` episodes; the first call starts with exploration and transfer.
+
+        The first call on an env runs every phase, each with its own generator: ``rng`` is a
+        :class:`PhaseRngs` (the pipeline's: ``PhaseRngs.of(seed, name, env.name, scenario)``) or a
+        Generator whose children the phases get (:meth:`PhaseRngs.split`). The agent trains its
+        own DANN unless it was given ``transfer``. A later call continues learning with ``rng``
+        (its ``learn`` generator for a PhaseRngs).
+        """
+        if getattr(self, "env_name_", None) == env.name:
+            if n_episodes < 0:
+                raise ValueError(f"n_episodes must be >= 0, got {n_episodes}")
+            return self._concat(self._run(n_episodes, learning_rng(rng)))
+        self._check_episodes(n_episodes)
+        rngs = PhaseRngs.split(rng)
+        tr = explore(env, self.config.n_random_episodes, rngs.explore)
+        target = target_samples(env, tr, self.config, rngs.samples)
+        if self.transfer is None:
+            from datlan.transfer.dann import DANN
+
+            seed = draw_dann_seed(rngs.dann)
+            self.dann_ = DANN(self.dann).fit(self.source.samples.x, self.source.labels, target.x, seed=seed)
+            inputs = transfer_inputs(self.dann_, seed, self.source, target, self.knn)
+        else:
+            self.dann_ = None
+            inputs = self.transfer
+        return self.learn_from(env, tr, target, inputs, n_episodes, rngs.learn)
+
+    def _check_episodes(self, n_episodes: int) -> None:
+        if n_episodes < self.config.n_random_episodes:
+            raise ValueError(f"DATL_AN needs at least n_random_episodes={self.config.n_random_episodes} "
+                             f"episodes to collect its target samples, got n_episodes={n_episodes}")
+
+    def _run(self, n_episodes: int, rng: np.random.Generator) -> list[LearningCurve]:
+        """``n_episodes`` engine episodes after the ones learned so far, split at the end of gestation."""
         parts: list[LearningCurve] = []
         remaining = n_episodes
-        if getattr(self, "env_name_", None) != env.name:
-            if n_episodes < self.config.n_random_episodes:
-                raise ValueError(f"DATL_AN needs at least n_random_episodes={self.config.n_random_episodes} "
-                                 f"episodes to collect its target samples, got n_episodes={n_episodes}")
-            parts.append(self._build(env, rng))
-            remaining -= self.config.n_random_episodes
-            self.interactions_ = int(parts[0].interactions[-1])
         end = self.config.n_random_episodes + self.config.gestation_episodes
         while remaining > 0:
             n = min(remaining, end - self.episodes_) if self.episodes_ < end else remaining
@@ -547,6 +589,9 @@ class DatlanAgent:
             self.interactions_ = int(curve.interactions[-1])
             parts.append(curve)
             self._maybe_end_gestation()
+        return parts
+
+    def _concat(self, parts: list[LearningCurve]) -> LearningCurve:
         if not parts:
             return LearningCurve.from_steps(np.zeros(0), np.zeros(0, dtype=np.int64), offset=self.interactions_,
                                             success=np.zeros(0, dtype=np.bool_))

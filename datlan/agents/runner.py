@@ -14,6 +14,12 @@ Every agent (SARSA, GSL, SCL, DATL_AN) implements :class:`Agent`:
 "eval")`` for evaluation, and returns one :class:`LearningRecord` per seed. :func:`explore`
 runs random episodes and returns their transitions (the explore stage; GSL's first episodes).
 
+An agent that learns in phases (GSL, DATL_AN: explore, build skills or samples, DANN, learn)
+draws each phase from its own generator, :class:`PhaseRngs` (docs/method.md, "Random
+generators and phases"): a phase's draws never depend on how many draws an earlier phase made,
+and the pipeline's stages, which run one phase each, use exactly the generators of the one-call
+library path (``agent.learn(env, n, PhaseRngs.of(seed, agent.name, env.name))``).
+
 Shapes: ``E`` episodes, ``K`` evaluation starts, ``T`` steps of an episode, ``N`` transitions,
 ``d`` state dims.
 """
@@ -39,7 +45,16 @@ __all__ = [
     "Evaluation",
     "LearningRecord",
     "Transitions",
+    "PhaseRngs",
+    "phase_rng",
+    "learning_rng",
+    "EXPLORE",
+    "SKILLS",
+    "SAMPLES",
+    "DANN",
+    "LEARN",
     "run_seeds",
+    "evaluate",
     "learning_table",
     "outcome_table",
     "explore",
@@ -161,6 +176,17 @@ class Agent(Protocol):
     def evaluate(self, env: World, rng: np.random.Generator) -> Evaluation: ...
 
 
+def evaluate(rollout: Callable[[np.ndarray, np.random.Generator], Trajectory], env: World,
+             rng: np.random.Generator) -> Evaluation:
+    """The one greedy evaluation of every agent: ``rollout(start, rng)`` from each
+    ``env.eval_starts`` row in order, sharing ``rng`` (it draws only to break exact ties).
+
+    ``rollout`` is the agent's greedy episode (epsilon = 0, reward noise off, capped at
+    ``env.max_steps``), e.g. ``lambda start, rng: agent.rollout(env, start, rng)``.
+    """
+    return Evaluation.from_trajectories([rollout(np.asarray(start, dtype=np.float64), rng) for start in env.eval_starts])
+
+
 def run_seeds(
     make_agent: Callable[[int], Agent],
     env: World,
@@ -240,6 +266,73 @@ def outcome_table(records: Sequence[LearningRecord], scenario: str) -> pd.DataFr
 
 
 # ----------------------------------------------------------------------------------------
+# The generators of the phases
+# ----------------------------------------------------------------------------------------
+
+
+#: The phases whose generator every agent on an env (or scenario) shares, and the suffix of an
+#: agent's own learning generator (:class:`PhaseRngs`).
+EXPLORE, SKILLS, SAMPLES, DANN, LEARN = "explore", "skills", "samples", "dann", "learn"
+
+
+def phase_rng(seed: int, phase: str, where: str) -> np.random.Generator:
+    """The generator of a shared ``phase`` (:data:`EXPLORE`, ...) of seed ``seed`` on ``where``
+    (an env, or the scenario for :data:`DANN`): ``make_rng(seed, phase, where)``."""
+    return make_rng(seed, phase, where)
+
+
+@dataclass(frozen=True)
+class PhaseRngs:
+    """One generator per phase of an agent's learning on one environment and seed.
+
+    Attributes
+    ----------
+    explore : numpy.random.Generator
+        The random episodes (:func:`explore`). ``make_rng(seed, "explore", env)``: shared by
+        every agent that starts with them (GSL, DATL_AN-MF, DATL_AN-TF), so that they all see the
+        same random episodes (common random numbers; docs/method.md).
+    skills : numpy.random.Generator
+        GSL's graph and regions (:func:`datlan.agents.gsl.build_skills`); ``(seed, "skills", env)``.
+    samples : numpy.random.Generator
+        DATL_AN's target sample queries (:func:`datlan.agents.datlan.target_samples`);
+        ``(seed, "samples", env)``, shared by MF and TF.
+    dann : numpy.random.Generator
+        Draws the seed of the DANN; ``(seed, "dann", scenario)``, shared by MF and TF.
+    learn : numpy.random.Generator
+        The agent's own learning after the random episodes; ``(seed, agent, env, "learn")``.
+    """
+
+    explore: np.random.Generator
+    skills: np.random.Generator
+    samples: np.random.Generator
+    dann: np.random.Generator
+    learn: np.random.Generator
+
+    @classmethod
+    def of(cls, seed: int, agent: str, env: str, scenario: str | None = None) -> "PhaseRngs":
+        """The generators of ``agent`` learning ``env`` with root ``seed``; ``scenario`` names the
+        DANN's generator (the target env when None)."""
+        return cls(explore=phase_rng(seed, EXPLORE, env), skills=phase_rng(seed, SKILLS, env),
+                   samples=phase_rng(seed, SAMPLES, env), dann=phase_rng(seed, DANN, scenario or env),
+                   learn=make_rng(seed, agent, env, LEARN))
+
+    @classmethod
+    def split(cls, rng: "np.random.Generator | PhaseRngs") -> "PhaseRngs":
+        """``rng`` itself when it is a :class:`PhaseRngs`; else five independent children of it
+        (``Generator.spawn``), so that one generator still gives every phase its own stream."""
+        if isinstance(rng, PhaseRngs):
+            return rng
+        if not isinstance(rng, np.random.Generator):
+            raise TypeError(f"rng must be a numpy Generator or PhaseRngs, got {type(rng).__name__}")
+        return cls(*rng.spawn(5))
+
+
+def learning_rng(rng: "np.random.Generator | PhaseRngs") -> np.random.Generator:
+    """The generator a continued ``learn`` call draws from: ``rng.learn`` of a :class:`PhaseRngs`."""
+    return rng.learn if isinstance(rng, PhaseRngs) else rng
+
+
+# ----------------------------------------------------------------------------------------
 # Random exploration
 # ----------------------------------------------------------------------------------------
 
@@ -268,6 +361,22 @@ class Transitions:
 
     def __len__(self) -> int:
         return int(self.t.shape[0])
+
+    @classmethod
+    def from_frame(cls, frame: pd.DataFrame, seed: int) -> "Transitions":
+        """Seed ``seed``'s rows of an ``exploration_transitions`` table, in their order (the
+        inverse of the explore stage's table: the same arrays, bit for bit)."""
+        rows = frame[frame["seed"] == seed]
+        if rows.empty:
+            raise ValueError(f"no transitions of seed {seed} in the table (seeds {sorted(set(frame['seed']))})")
+        return cls(seed=rows["seed"].to_numpy(dtype=np.int64, copy=True),
+                   episode=rows["episode"].to_numpy(dtype=np.int64, copy=True),
+                   t=rows["t"].to_numpy(dtype=np.int64, copy=True),
+                   state=np.stack(rows["state"].to_numpy()).astype(np.float64),
+                   action=rows["action"].to_numpy(dtype=np.int64, copy=True),
+                   reward=rows["reward"].to_numpy(dtype=np.float64, copy=True),
+                   next_state=np.stack(rows["next_state"].to_numpy()).astype(np.float64),
+                   done=rows["done"].to_numpy(dtype=np.bool_, copy=True))
 
     def episode_steps(self) -> np.ndarray:
         """Steps of each episode (E,)."""

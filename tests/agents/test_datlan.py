@@ -1,4 +1,5 @@
-"""DATL_AN-MF / -TF target agents: the whole transfer on classic, gestation, records, determinism."""
+"""DATL_AN-MF / -TF target agents: the whole transfer on classic, gestation, records, determinism;
+the phases (explore, target_samples, DANN and filter, learn_from) and their generators."""
 
 import sys
 from pathlib import Path
@@ -9,16 +10,18 @@ import pytest
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "skills"))
 from gsl_worlds import load_world  # noqa: E402
 
+import datlan.agents.datlan as datlan_module  # noqa: E402
 from datlan.agents.datlan import (  # noqa: E402
     DatlanAgent,
     DatlanConfig,
     SourceKnowledge,
     TransferInputs,
+    draw_dann_seed,
     target_samples,
     transfer_inputs,
 )
 from datlan.agents.gsl import GSL  # noqa: E402
-from datlan.agents.runner import explore, run_seeds  # noqa: E402
+from datlan.agents.runner import PhaseRngs, explore, run_seeds  # noqa: E402
 from datlan.rng import make_rng  # noqa: E402
 from datlan.transfer.dann import DANN, DannConfig  # noqa: E402
 from datlan.transfer.samples import query_samples, unique_states  # noqa: E402
@@ -154,51 +157,83 @@ def test_same_seed_same_learning(classic_source):
     assert np.array_equal(curves[0].interactions, curves[1].interactions)
 
 
-def _pipeline_inputs(world, source, seed_name, config: DatlanConfig) -> TransferInputs:
-    """What export_samples, train_dann and filter_knn make for an agent: the same exploration
-    and sample queries (same generator), a DANN of its own, then the library's filter and map."""
-    rng = make_rng(*seed_name)
-    target = query_samples(world, unique_states(explore(world, config.n_random_episodes, rng).state), rng,
-                           config.samples)
-    dann_seed = int(rng.integers(2**31))
-    _, samples, seed = target_samples(world, config, make_rng(*seed_name))  # the library's own helper agrees
-    assert samples.x.tobytes() == target.x.tobytes() and seed == dann_seed
+def _pipeline_phases(world, source, seed: int, name: str, config: DatlanConfig, scenario=None):
+    """What explore, export_samples, train_dann and filter_knn make for an agent, each phase
+    with its own generator: ``(transitions, target samples, transfer inputs)``."""
+    rngs = PhaseRngs.of(seed, name, world.name, scenario)
+    transitions = explore(world, config.n_random_episodes, rngs.explore)
+    target = target_samples(world, transitions, config, rngs.samples)
+    by_hand = query_samples(world, unique_states(transitions.state), make_rng(seed, "samples", world.name),
+                            config.samples)
+    assert target.x.tobytes() == by_hand.x.tobytes()  # eq. 4: every action from every distinct state
+    dann_seed = draw_dann_seed(rngs.dann)
     dann = DANN(DANN_CONFIG).fit(source.samples.x, source.labels, target.x, seed=dann_seed)
     dann = DANN.from_state(dann.state_dict(), dann.config_dict())  # as train_dann saves it
-    return transfer_inputs(dann, dann_seed, source, target)
+    return transitions, target, transfer_inputs(dann, dann_seed, source, target)
 
 
-@pytest.mark.parametrize("kind", ["matching", "trajectory"])
-def test_given_transfer_inputs_learn_exactly_as_computing_them(classic_source, kind):
-    world, _, source = classic_source
-    seed = (5, "target")
-    inputs = _pipeline_inputs(world, source, seed, make_agent(source, kind).config)
-    runs = []
-    for transfer in (None, inputs):
-        agent = DatlanAgent(make_agent(source, kind).config, source, DANN_CONFIG, transfer=transfer)
-        curve = agent.learn(world, 10 + GESTATION + 4, make_rng(*seed))
-        runs.append((agent, curve, agent.evaluate(world, make_rng(5, "eval"))))
-    (computed, curve_a, eval_a), (given, curve_b, eval_b) = runs
-    assert computed.dann_ is not None and given.dann_ is None
+def _same(agent_a, agent_b, curve_a, curve_b, world, seed):
+    eval_a, eval_b = (agent.evaluate(world, make_rng(seed, "eval")) for agent in (agent_a, agent_b))
     for a, b in ((curve_a.returns, curve_b.returns), (curve_a.steps, curve_b.steps),
-                 (curve_a.interactions, curve_b.interactions), (eval_a.returns, eval_b.returns)):
+                 (curve_a.interactions, curve_b.interactions), (curve_a.success, curve_b.success),
+                 (eval_a.returns, eval_b.returns)):
         assert a.tobytes() == b.tobytes()
-    arrays_a, arrays_b = computed.arrays(), given.arrays()
+    arrays_a, arrays_b = agent_a.arrays(), agent_b.arrays()
     assert arrays_a.keys() == arrays_b.keys()
     for key in arrays_a:
         assert arrays_a[key].tobytes() == arrays_b[key].tobytes(), key
+
+
+@pytest.mark.parametrize("kind", ["matching", "trajectory"])
+def test_the_phases_learn_exactly_as_the_one_call(classic_source, kind):
+    # the pipeline's path (the phases' artifacts, learn_from) and the library's one call, which
+    # trains its own DANN, give the same curve, evaluation and learned arrays
+    world, _, source = classic_source
+    config = make_agent(source, kind).config
+    n = 10 + GESTATION + 4
+    computed = DatlanAgent(config, source, DANN_CONFIG)
+    curve_a = computed.learn(world, n, PhaseRngs.of(5, computed.name, world.name, "S"))
+    transitions, target, inputs = _pipeline_phases(world, source, 5, computed.name, config, "S")
+    given = DatlanAgent(config, source, DANN_CONFIG)
+    curve_b = given.learn_from(world, transitions, target, inputs, n, make_rng(5, computed.name, world.name, "learn"))
+    assert computed.dann_ is not None and given.dann_ is None
+    _same(computed, given, curve_a, curve_b, world, 5)
     assert computed.option_steps_[10 + GESTATION:].sum() > 0  # the transferred options were used
+    # the constructor's transfer inputs take the DANN's place in the one call too
+    handed = DatlanAgent(config, source, DANN_CONFIG, transfer=inputs)
+    _same(computed, handed, curve_a, handed.learn(world, n, PhaseRngs.of(5, computed.name, world.name, "S")), world, 5)
+
+
+def test_an_extra_draw_in_the_samples_phase_changes_no_later_phase(classic_source, monkeypatch):
+    world, _, source = classic_source
+    config = make_agent(source).config
+    plain = DatlanAgent(config, source, DANN_CONFIG)
+    curve = plain.learn(world, 12, PhaseRngs.of(8, plain.name, world.name))
+    draws = []
+
+    def samples_and_draw(env, transitions, cfg, rng):
+        out = target_samples(env, transitions, cfg, rng)
+        draws.append(rng.random())
+        return out
+
+    monkeypatch.setattr(datlan_module, "target_samples", samples_and_draw)
+    extra = DatlanAgent(config, source, DANN_CONFIG)
+    _same(plain, extra, curve, extra.learn(world, 12, PhaseRngs.of(8, plain.name, world.name)), world, 8)
+    assert len(draws) == 1
 
 
 def test_transfer_inputs_of_another_run_are_refused(classic_source):
     world, _, source = classic_source
-    inputs = _pipeline_inputs(world, source, (6, "target"), make_agent(source).config)
-    agent = DatlanAgent(make_agent(source).config, source, DANN_CONFIG, transfer=inputs)
-    with pytest.raises(ValueError, match="DANN seed"):
-        agent.learn(world, 12, make_rng(7, "target"))
+    config = make_agent(source).config
+    transitions, target, inputs = _pipeline_phases(world, source, 6, "datlan_mf", config)
     short = TransferInputs(inputs.dann_seed, inputs.target_labels[:-1], inputs.kept, inputs.mapping)
     with pytest.raises(ValueError, match="target_labels has shape"):
-        DatlanAgent(make_agent(source).config, source, DANN_CONFIG, transfer=short).learn(world, 12, make_rng(6, "target"))
+        DatlanAgent(config, source, DANN_CONFIG).learn_from(world, transitions, target, short, 12, make_rng(6, "l"))
+    with pytest.raises(ValueError, match="target_labels has shape"):
+        DatlanAgent(config, source, DANN_CONFIG, transfer=short).learn(world, 12, make_rng(6, "target"))
+    with pytest.raises(ValueError, match="transitions hold 3 random episodes"):
+        DatlanAgent(config, source, DANN_CONFIG).learn_from(
+            world, explore(world, 3, make_rng(6, "e")), target, inputs, 12, make_rng(6, "l"))
 
 
 def test_trajectory_fitness_agent_through_the_runner(classic_source):
@@ -229,14 +264,12 @@ def test_config_from_dict_names_unknown_keys():
 
 
 def test_conf_matches_the_dataclass_and_shares_gsl_engine():
-    import yaml
+    from stages._common import compose  # conf/agent/*.yaml as composed (the engine: conf/agent/engine/option.yaml)
 
-    conf = Path(__file__).resolve().parents[2] / "conf" / "agent"
-    gsl_engine = yaml.safe_load((conf / "gsl.yaml").read_text())["engine"]
+    agents = compose(reads=("agents",)).agents
     for name, kind in (("datlan_mf", "matching"), ("datlan_tf", "trajectory")):
-        values = yaml.safe_load((conf / f"{name}.yaml").read_text())
-        assert values["engine"] == gsl_engine, f"{name}: the engine must stay GSL's (conf/agent/gsl.yaml)"
-        cfg = DatlanConfig.from_dict(values)
+        cfg = getattr(agents, name)
+        assert cfg.engine == agents.gsl.engine, f"{name}: the engine must stay GSL's"
         assert cfg == DatlanConfig(fitness=FitnessConfig(kind=kind)), f"{name} defaults drifted from DatlanConfig"
     with pytest.raises(ValueError, match="initial_value"):
         DatlanConfig(initial_value="max")

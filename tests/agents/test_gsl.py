@@ -1,4 +1,5 @@
-"""The GSL agent: config file, learning classic, reruns, every world, env1 against SARSA."""
+"""The GSL agent: config file, learning classic, reruns, every world, env1 against SARSA; its
+phases (explore, build_skills, learn_from) and their generators; the Skills artifact."""
 
 import sys
 from pathlib import Path
@@ -7,8 +8,9 @@ import numpy as np
 import pytest
 import yaml
 
-from datlan.agents.gsl import GSL, GslConfig
-from datlan.agents.runner import Agent, run_seeds
+import datlan.agents.gsl as gsl_module
+from datlan.agents.gsl import GSL, GslConfig, Skills, build_skills
+from datlan.agents.runner import Agent, PhaseRngs, explore, run_seeds
 from datlan.agents.sarsa import SarsaConfig, SarsaLambda
 from datlan.envs import shortest_path_lengths
 from datlan.metrics.learning import interactions_to_convergence
@@ -27,7 +29,9 @@ def _conf(name):
 
 
 def test_conf_file_is_the_default_config():
-    assert GslConfig.from_dict(_conf("gsl")) == GslConfig()
+    from stages._common import compose  # conf/agent/gsl.yaml as composed (its engine: conf/agent/engine/option.yaml)
+
+    assert compose(reads=("agents.gsl",)).agents.gsl == GslConfig()
 
 
 def test_unknown_keys_are_named():
@@ -128,3 +132,108 @@ def test_env1_near_optimal_and_fewer_interactions_than_sarsa():
         assert reached.mean() >= 0.75
         assert np.median(record.evaluation.steps[reached] / optimal[reached]) <= 1.2
         assert record.steps[-100:].mean() < 1.5 * optimal.mean() + 10  # epsilon = 0.05 costs a few steps
+
+
+# ------------------------------------------------------------------------------------------
+# Phases, their generators, the Skills artifact
+# ------------------------------------------------------------------------------------------
+
+
+def _same_agent(a: GSL, b: GSL, curve_a, curve_b) -> None:
+    for x, y in ((curve_a.returns, curve_b.returns), (curve_a.steps, curve_b.steps),
+                 (curve_a.interactions, curve_b.interactions), (curve_a.success, curve_b.success)):
+        assert x.tobytes() == y.tobytes()
+    arrays_a, arrays_b = a.arrays(), b.arrays()
+    assert arrays_a.keys() == arrays_b.keys()
+    for key in arrays_a:
+        assert arrays_a[key].tobytes() == arrays_b[key].tobytes(), key
+
+
+@pytest.mark.parametrize("name", ["classic", "game1"])
+def test_one_call_learn_is_the_composition_of_the_phases(name):
+    # the pipeline's path (explore, build_skills, learn_from, each with its PhaseRngs generator)
+    # and the library's one call give the same curve and learned arrays
+    world = load_world(name)
+    cfg = GslConfig(n_random_episodes=4)
+    one = GSL(cfg)
+    curve_one = one.learn(world, 12, PhaseRngs.of(2, "gsl", world.name))
+    rngs = PhaseRngs.of(2, "gsl", world.name)
+    transitions = explore(world, cfg.n_random_episodes, rngs.explore)
+    skills = build_skills(world, transitions, cfg, rngs.skills)
+    phased = GSL(cfg)
+    _same_agent(one, phased, curve_one, phased.learn_from(world, transitions, skills, 12, rngs.learn))
+    assert curve_one.interactions[-1] == curve_one.steps.sum()
+
+
+def test_an_extra_draw_in_explore_changes_no_later_phase(monkeypatch):
+    # each phase has its own generator: one more draw at the end of exploration (same
+    # transitions) leaves the skills and the learning unchanged
+    world = load_world("game1")
+    cfg = GslConfig(n_random_episodes=4)
+    plain = GSL(cfg)
+    curve = plain.learn(world, 10, PhaseRngs.of(0, "gsl", world.name))
+
+    draws = []
+
+    def explore_and_draw(env, n, rng, *args, **kwargs):
+        out = explore(env, n, rng, *args, **kwargs)
+        draws.append(rng.random())
+        return out
+
+    monkeypatch.setattr(gsl_module, "explore", explore_and_draw)
+    extra = GSL(cfg)
+    _same_agent(plain, extra, curve, extra.learn(world, 10, PhaseRngs.of(0, "gsl", world.name)))
+    assert len(draws) == 1  # the one-call path explored through the wrapper
+
+
+def test_a_plain_generator_gives_each_phase_a_child_stream():
+    world = load_world("classic")
+    curves = [GSL().learn(world, 14, make_rng(5, "gsl", "classic")) for _ in range(2)]
+    assert curves[0].steps.tobytes() == curves[1].steps.tobytes()
+    agent = GSL()
+    agent.learn(world, 10, make_rng(5, "gsl", "classic"))
+    children = make_rng(5, "gsl", "classic").spawn(5)  # explore, skills, samples, dann, learn
+    assert agent.transitions_.state.tobytes() == explore(world, 10, children[0]).state.tobytes()
+    assert PhaseRngs.split(children[0]) is not children[0] and PhaseRngs.split(rngs := PhaseRngs.of(
+        0, "gsl", "classic")) is rngs
+    with pytest.raises(TypeError, match="Generator or PhaseRngs"):
+        PhaseRngs.split(5)
+
+
+@pytest.mark.parametrize("name", ["classic", "game1"])
+def test_skills_round_trip_through_their_artifact(tmp_path, name):
+    # what extract_skills saves (Skills.to_arrays in safetensors) rebuilds the skills exactly,
+    # and GSL learns the same from the rebuilt ones
+    from datlan.io import load_model, save_model
+
+    world = load_world(name)
+    cfg = GslConfig(n_random_episodes=4)
+    rngs = PhaseRngs.of(3, "gsl", world.name)
+    transitions = explore(world, cfg.n_random_episodes, rngs.explore)
+    skills = build_skills(world, transitions, cfg, rngs.skills)
+    save_model(tmp_path / "options.safetensors", skills.to_arrays())
+    tensors, _ = load_model(tmp_path / "options.safetensors")
+    again = Skills.from_arrays({k: v.numpy() for k, v in tensors.items()})
+    assert again.to_arrays().keys() == skills.to_arrays().keys()
+    for key, value in skills.to_arrays().items():
+        assert again.to_arrays()[key].tobytes() == value.tobytes(), key
+        assert again.to_arrays()[key].dtype == value.dtype, key
+    assert sorted(again.graph.graph.edges(data="weight")) == sorted(skills.graph.graph.edges(data="weight"))
+    assert again.graph.discrete == world.discrete and again.regions.n_nearest == skills.regions.n_nearest
+    a, b = GSL(cfg), GSL(cfg)
+    _same_agent(a, b, a.learn_from(world, transitions, skills, 9, make_rng(3, "learn")),
+                b.learn_from(world, transitions, again, 9, make_rng(3, "learn")))
+    # learning works on a copy of the options: the skills stay as built
+    for key, value in skills.to_arrays().items():
+        assert again.to_arrays()[key].tobytes() == value.tobytes(), key
+    with pytest.raises(ValueError, match="rerun extract_skills"):
+        Skills.from_arrays({"options.weights": np.zeros(1)})
+
+
+def test_learn_from_refuses_transitions_of_another_length():
+    world = load_world("classic")
+    rngs = PhaseRngs.of(0, "gsl", "classic")
+    transitions = explore(world, 3, rngs.explore)
+    skills = build_skills(world, transitions, GslConfig(), rngs.skills)
+    with pytest.raises(ValueError, match="3 random episodes, but GSL's n_random_episodes is 10"):
+        GSL().learn_from(world, transitions, skills, 12, rngs.learn)

@@ -79,3 +79,55 @@ def test_stage_twice_gives_the_same_bytes(workdir, monkeypatch, module, reads, c
     module.run(_stage(module, reads, choice))
     assert _digests(workdir / "data") == first
     assert not [p for p in (workdir / "data").rglob("*.tmp")]
+
+
+def test_the_stage_chain_is_the_library_path(workdir, monkeypatch):
+    """What the chain wrote (one phase per stage, each reading its upstream artifacts) is what
+    the one-call library path learns with the same seed: GSL on the source (learn_source) and on
+    the target (learn_baselines), DATL_AN-MF and -TF training their own DANN (learn_target)."""
+    import numpy as np
+
+    from datlan.agents.datlan import DatlanAgent
+    from datlan.agents.gsl import GSL
+    from datlan.agents.runner import PhaseRngs
+    from datlan.envs import make_env
+    from datlan.io import load_model, read_frame
+    from stages._upstream import read_knowledge
+
+    monkeypatch.chdir(workdir)
+    if not (workdir / "data" / "target" / "S5").exists():
+        pytest.skip("needs the chain of test_stage_twice_gives_the_same_bytes (run the whole file)")
+    stage = _stage(learn_target, ("agents", "dann", "knn"), "scenario=S5")
+    cfg, scenario, seed = stage.cfg, stage.scenario, stage.seeds[0]
+    n = cfg.profile.n_episodes
+
+    def saved(path):
+        tensors, _ = load_model(workdir / path)
+        return {k: v.numpy() for k, v in tensors.items()}
+
+    def same_curve(agent, env, curve, folder):
+        rows = read_frame(workdir / folder / "curves.parquet", "learning_curves")
+        rows = rows[(rows["agent"] == agent) & (rows["seed"] == seed)].sort_values("episode")
+        assert rows["return"].to_numpy().tobytes() == curve.returns.tobytes(), (agent, env.name)
+        assert rows["interactions"].to_numpy().tobytes() == curve.interactions.tobytes(), (agent, env.name)
+
+    for env_cfg, folder, learned in ((scenario.source, "data/source/game1", "gsl"),
+                                     (scenario.target, "data/baselines/game2", None)):
+        env = make_env(env_cfg)
+        agent = GSL(cfg.agents.gsl)
+        curve = agent.learn(env, n, PhaseRngs.of(seed, "gsl", env.name))
+        same_curve("gsl", env, curve, folder)
+        if learned:
+            arrays = saved(f"{folder}/gsl_seed_{seed}.safetensors")
+            assert arrays.keys() == agent.arrays().keys()
+            for key, value in agent.arrays().items():
+                assert arrays[key].tobytes() == np.ascontiguousarray(value).tobytes(), key
+    target = make_env(scenario.target)
+    knowledge = read_knowledge(stage, scenario.source.name, seed)
+    for name in ("datlan_mf", "datlan_tf"):
+        agent = DatlanAgent(getattr(cfg.agents, name), knowledge, cfg.dann, cfg.knn, name=name)
+        curve = agent.learn(target, n, PhaseRngs.of(seed, name, target.name, scenario.name))
+        same_curve(name, target, curve, "data/target/S5")
+        arrays = saved(f"data/target/S5/{name}_seed_{seed}.safetensors")
+        for key, value in agent.arrays().items():
+            assert arrays[key].tobytes() == np.ascontiguousarray(value).tobytes(), (name, key)
