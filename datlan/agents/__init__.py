@@ -2,9 +2,10 @@
 
 The protocol every agent implements (:class:`Agent`), the records it returns
 (:class:`LearningCurve`, :class:`Evaluation`, :class:`LearningRecord`), random exploration
-(:func:`explore`) and the plain SARSA(lambda) learner (:class:`SarsaLambda`) with the numba
-kernels other agents reuse (``epsilon_greedy``, ``greedy_action``, ``state_features``,
-``sarsa_lambda_step``). See :mod:`datlan.agents.runner` and :mod:`datlan.agents.sarsa`.
+(:func:`explore`), the one greedy evaluation (:func:`evaluate`) and the plain SARSA(lambda)
+learner (:class:`SarsaLambda`), which is the option engine of :mod:`datlan.agents.options`
+with no options. The plain per-step references of every kernel are in
+:mod:`datlan.agents.reference`. See :mod:`datlan.agents.runner` and :mod:`datlan.agents.sarsa`.
 """
 
 from datlan.agents.runner import (
@@ -14,6 +15,7 @@ from datlan.agents.runner import (
     LearningRecord,
     Trajectory,
     Transitions,
+    evaluate,
     explore,
     explore_plain,
     learning_table,
@@ -21,18 +23,7 @@ from datlan.agents.runner import (
     random_episodes,
     run_seeds,
 )
-from datlan.agents.sarsa import (
-    SarsaConfig,
-    SarsaLambda,
-    epsilon_greedy,
-    feature_table,
-    greedy_action,
-    greedy_rollout,
-    sarsa_lambda_episodes,
-    sarsa_lambda_plain,
-    sarsa_lambda_step,
-    state_features,
-)
+from datlan.agents.sarsa import SarsaConfig, SarsaLambda, feature_table
 
 __all__ = [
     "Agent",
@@ -41,6 +32,7 @@ __all__ = [
     "LearningRecord",
     "Trajectory",
     "Transitions",
+    "evaluate",
     "explore",
     "explore_plain",
     "learning_table",
@@ -49,12 +41,5 @@ __all__ = [
     "run_seeds",
     "SarsaConfig",
     "SarsaLambda",
-    "epsilon_greedy",
     "feature_table",
-    "greedy_action",
-    "greedy_rollout",
-    "sarsa_lambda_episodes",
-    "sarsa_lambda_plain",
-    "sarsa_lambda_step",
-    "state_features",
 ]

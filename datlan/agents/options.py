@@ -15,8 +15,9 @@ only in where the options come from and how they start. The engine is arrays in,
   top level has learned).
 - :class:`TopLevel` holds the top-level weights, one row per primitive action then one per
   option, over Fourier features of order 5, and the top level's adaptive step size.
-- :func:`run_episodes` (compiled) and :func:`run_episodes_plain` (the per-step numpy
-  reference) run learning or greedy evaluation episodes and update the arrays in place;
+- :func:`run_episodes` (compiled) runs learning episodes and updates the arrays in place,
+  :func:`greedy_rollout` a greedy evaluation episode (their plain per-step references:
+  :mod:`datlan.agents.reference`);
   :func:`replay_options` trains the option policies off policy on recorded transitions.
 
 The algorithm, per primitive step ``(s, a, r, s')`` with ``g`` the region of ``s``:
@@ -73,7 +74,6 @@ import numpy as np
 from numba import njit
 
 from datlan.agents.runner import Trajectory, Transitions
-from datlan.agents.sarsa import feature_table, repeat_cycle
 from datlan.envs.core import FOURROOM, env_reset, env_scale, env_state_index, env_step, env_success
 from datlan.envs.world import World
 from datlan.features.fourier import FourierBasis, fourier_features
@@ -83,6 +83,11 @@ from datlan.skills.regions import AccessibleRegions, skill_id
 
 __all__ = [
     "EngineConfig",
+    "feature_table",
+    "repeat_cycle",
+    "state_features",
+    "single_region",
+    "smdp_update",
     "RegionLookup",
     "OptionSet",
     "TopLevel",
@@ -101,8 +106,6 @@ __all__ = [
     "run_episodes",
     "greedy_rollout",
     "replay_options",
-    "run_episodes_plain",
-    "replay_options_plain",
 ]
 
 
@@ -155,6 +158,50 @@ class EngineConfig:
             raise ValueError(f"max_option_steps must be >= 1, got {self.max_option_steps}")
         if self.replay_passes < 0:
             raise ValueError(f"replay_passes must be >= 0, got {self.replay_passes}")
+
+
+def feature_table(env: World, basis: FourierBasis) -> np.ndarray:
+    """Features of every state index of a discrete world, ``(n_states, F)``; ``(0, F)`` otherwise.
+
+    Rows of walls stay zero (they are never looked up). Computed by the kernel
+    :func:`~datlan.features.fourier.fourier_features`, so a looked-up row is bit-identical to
+    the features the kernels compute (:func:`_fourier`).
+    """
+    if not env.discrete:
+        return np.zeros((0, basis.n_features))
+    table = np.zeros((env.n_states, basis.n_features))  # (n_states, F)
+    states = env.all_states()
+    rows = np.array([env.state_index(s) for s in states], dtype=np.int64)
+    table[rows] = basis.table(env.scale(states))
+    return table
+
+
+@njit(cache=True, inline="always")
+def state_features(params, coefficients, table, state, x_buf, out_phi):
+    """``phi(s)`` into ``out_phi`` (F,): a row of ``table`` (S, F) when it has rows, else
+    computed from ``coefficients`` (F, d') (``x_buf`` (d',) receives the scaled state)."""
+    if table.shape[0] > 0:
+        row = env_state_index(params, state)
+        for i in range(out_phi.shape[0]):
+            out_phi[i] = table[row, i]
+    else:
+        env_scale(params, state, x_buf)
+        fourier_features(coefficients, x_buf, out_phi)
+
+
+@njit(cache=True)
+def repeat_cycle(first, t, max_steps, out_states, out_actions, out_rewards):
+    """Fill steps ``t .. max_steps - 1`` by repeating the cycle of steps ``first .. t - 1``.
+
+    ``out_states[t]`` equals ``out_states[first]`` and the steps between drew nothing from the
+    generator, so a deterministic greedy episode repeats them until the cap: step ``m`` is step
+    ``m - (t - first)``. Writes what running the episode out would write.
+    """
+    period = t - first
+    for m in range(t, max_steps):
+        out_actions[m] = out_actions[m - period]
+        out_rewards[m] = out_rewards[m - period]
+        out_states[m + 1] = out_states[m + 1 - period]
 
 
 class RegionLookup(NamedTuple):
@@ -231,6 +278,13 @@ class OptionSet(NamedTuple):
     def n_options(self) -> int:
         return int(self.source.shape[0])
 
+    @classmethod
+    def empty(cls, n_actions: int, n_option_features: int) -> "OptionSet":
+        """No options: the engine is then SARSA(lambda) over the primitive actions."""
+        none = np.zeros(0)
+        return cls(np.zeros(0, dtype=np.int64), np.zeros(0, dtype=np.int64), np.zeros((0, n_actions, n_option_features)),
+                   none.copy(), np.zeros(0, dtype=np.int64), none.copy(), none.copy(), none.copy())
+
     def to_arrays(self) -> dict[str, np.ndarray]:
         """Name -> array, for saving (e.g. safetensors through :mod:`datlan.io`)."""
         return {f"options.{k}": np.ascontiguousarray(v) for k, v in self._asdict().items()}
@@ -280,6 +334,16 @@ def region_lookup(world: World, graph: ConnectivityGraph, regions: AccessibleReg
         return RegionLookup(table, nodes, labels, regions.n_regions, k, low, high)
     low, high = region_boxes(nodes, labels, regions.n_regions)
     return RegionLookup(np.zeros(0, dtype=np.int64), nodes, labels, regions.n_regions, k, low, high)
+
+
+def single_region(world: World) -> RegionLookup:
+    """One region holding every state (the lookup of an engine without options: SARSA).
+
+    A table of zeros in discrete worlds; elsewhere one node labelled 0 (every vote finds it).
+    """
+    d = world.n_features_in
+    table = np.zeros(world.n_states if world.discrete else 0, dtype=np.int64)
+    return RegionLookup(table, np.zeros((1, d)), np.zeros(1, dtype=np.int64), 1, 1, np.zeros((1, d)), np.ones((1, d)))
 
 
 def option_feature_table(world: World, basis: FourierBasis, lookup: RegionLookup) -> np.ndarray:
@@ -434,7 +498,7 @@ def options_from_regions(
 # one (option features of a state whose region starts no option), never by reordering a sum.
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _region(params, lookup, state, x, k_index, k_sq, votes):
     """Region of ``state`` (its scaled form ``x`` already written)."""
     if lookup.table.shape[0] > 0:
@@ -442,7 +506,7 @@ def _region(params, lookup, state, x, k_index, k_sq, votes):
     return nearest_vote(x, lookup.nodes, lookup.node_labels, lookup.n_regions, lookup.k, k_index, k_sq, votes)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _fourier(coefficients, repeats, x, out):
     """``cos(pi c_i . x)`` for every row of ``coefficients`` (F, d') into ``out`` (F,).
 
@@ -473,7 +537,7 @@ def _fourier(coefficients, repeats, x, out):
             out[i] = np.cos(np.pi * dot)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _features(params, state, x, basis, out):
     """``phi(s)`` (F,): the top level's features, from the table or computed."""
     if basis.table.shape[0] > 0:
@@ -493,7 +557,7 @@ def _local_fourier(coefficients, repeats, x, low, high, u, out):
     _fourier(coefficients, repeats, u, out)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _option_features(params, lookup, state, x, region, basis, u, out):
     """``psi(s)`` (G,): order-3 features of ``s`` in the box of its region."""
     if basis.table.shape[0] > 0:
@@ -504,7 +568,7 @@ def _option_features(params, lookup, state, x, region, basis, u, out):
         _local_fourier(basis.coefficients, basis.repeats, x, lookup.low[region], lookup.high[region], u, out)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _sourced_regions(options, n_regions):
     """``(R,)`` bool: the regions that start some option (only their states need ``psi``)."""
     out = np.zeros(max(n_regions, 1), dtype=np.bool_)
@@ -514,7 +578,7 @@ def _sourced_regions(options, n_regions):
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _observe(params, lookup, state, x, top, opt, sourced, phi, psi, u, k_index, k_sq, votes):
     """Scale ``state`` into ``x``, write ``phi`` (F,) and, if its region starts an option
     (``sourced``), ``psi`` (G,); return its region."""
@@ -526,7 +590,7 @@ def _observe(params, lookup, state, x, top, opt, sourced, phi, psi, u, k_index, 
     return region
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _observe_next(params, lookup, state2, x2, top, opt, sourced, phi2, psi2, u, k_index, k_sq, votes, x, region, phi, psi):
     """:func:`_observe` of ``s'``, given ``s`` observed into ``x``, ``region``, ``phi``, ``psi``.
 
@@ -549,7 +613,7 @@ def _observe_next(params, lookup, state2, x2, top, opt, sourced, phi2, psi2, u, 
     return _observe(params, lookup, state2, x2, top, opt, sourced, phi2, psi2, u, k_index, k_sq, votes)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _dot(w, f):
     total = 0.0
     for i in range(f.shape[0]):
@@ -557,7 +621,7 @@ def _dot(w, f):
     return total
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _scaled_dot(scale, a, b):
     total = 0.0
     for i in range(a.shape[0]):
@@ -565,7 +629,7 @@ def _scaled_dot(scale, a, b):
     return total
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _row_dots(w, f, out):
     """``out[a] = w[a] . f`` for every row of ``w`` (A, G), each sum in the order of :func:`_dot`.
 
@@ -608,7 +672,7 @@ def _row_dots(w, f, out):
             a += 1
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _chosen_row_dots(w, rows, n_rows, f, out):
     """``out[i] = w[rows[i]] . f`` for ``i < n_rows``, four rows per pass as :func:`_row_dots`."""
     n = f.shape[0]
@@ -635,7 +699,7 @@ def _chosen_row_dots(w, rows, n_rows, f, out):
         out[i] = _dot(w[rows[i]], f)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _scaled_dot_pair(scale, a, b):
     """``(sum scale a a, sum scale a b)`` in one pass, each as :func:`_scaled_dot` sums it."""
     aa = 0.0
@@ -647,7 +711,7 @@ def _scaled_dot_pair(scale, a, b):
     return aa, ab
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _first_max(q):
     best = 0
     for a in range(1, q.shape[0]):
@@ -663,7 +727,7 @@ def _option_values(weights_o, psi, out_q):
     return _first_max(out_q)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _cached_values(weights_o, psi, cache_q, cache_stamp, o, tick):
     """``Q_o(s, .)`` (A,) at the state ``s`` of step ``tick``, computed at most once per step.
 
@@ -678,7 +742,7 @@ def _cached_values(weights_o, psi, cache_q, cache_stamp, o, tick):
     return cache_q[slot, o]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _available(options, region, episode, n_actions, out):
     """Write the choices available in ``region`` at ``episode`` into ``out``; return their count."""
     n = 0
@@ -692,7 +756,7 @@ def _available(options, region, episode, n_actions, out):
     return n
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _best_value(weights, phi, avail, n_avail, q_buf):
     """The largest ``Q(s, c)`` among ``avail[:n_avail]``; ``q_buf`` receives the values."""
     _chosen_row_dots(weights, avail, n_avail, phi, q_buf)
@@ -703,7 +767,7 @@ def _best_value(weights, phi, avail, n_avail, q_buf):
     return best
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _greedy_choice(weights, phi, avail, n_avail, q_buf, rng):
     """Greedy among ``avail[:n_avail]``; exact ties by one ``rng.integers(0, n_ties)`` draw
     (the rule of :func:`datlan.agents.sarsa.greedy_action`)."""
@@ -726,7 +790,7 @@ def _greedy_choice(weights, phi, avail, n_avail, q_buf, rng):
     return avail[n_avail - 1]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _greedy_of(q, rng):
     """The greedy action of option values ``q`` (A,); exact ties as in :func:`_greedy_choice`."""
     n_actions = q.shape[0]
@@ -755,7 +819,7 @@ def _greedy_action(weights_o, psi, q_buf, rng):
     return _greedy_of(q, rng)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _epsilon_greedy_choice(weights, phi, avail, n_avail, epsilon, q_buf, rng):
     """``rng.random() < epsilon``: a uniform available choice (``rng.integers``), else greedy."""
     if rng.random() < epsilon:
@@ -763,7 +827,7 @@ def _epsilon_greedy_choice(weights, phi, avail, n_avail, epsilon, q_buf, rng):
     return _greedy_choice(weights, phi, avail, n_avail, q_buf, rng)
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _update_options(options, scale_opt, gamma, bonus, step_reward, region, action, reward, done, next_region, psi, psi2,
                     cache_q, cache_stamp, tick):
     """One off-policy Q-learning step of every option whose initiation set holds ``s``.
@@ -817,7 +881,7 @@ def _update_options(options, scale_opt, gamma, bonus, step_reward, region, actio
                 w[action, i] += step * scale_opt[i] * psi[i]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _intra_option_values(
     top_w, top_alpha, options, scale_top, gamma, episode, n_actions, running,
     region, action, reward, done, next_region, phi, phi2, psi, avail2, n_avail2, cache_q, cache_stamp, tick, q_buf,
@@ -865,13 +929,47 @@ def _intra_option_values(
             top_w[row, i] += step * scale_top[i] * phi[i]
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def activate_options(options, top_w, n_actions, episode):
     """Give each option that becomes selectable at ``episode`` its initial top-level value."""
     for o in range(options.source.shape[0]):
         if options.selectable_from[o] == episode and not np.isnan(options.initial_value[o]):
             top_w[n_actions + o, :] = 0.0
             top_w[n_actions + o, 0] = options.initial_value[o]  # feature 0 is the bias c = 0
+
+
+@njit(cache=True, inline="always")
+def smdp_update(weights, alpha, trace, traced, scale, first, phi0, ret, discount, next_q, choice, phi, done, lam):
+    """The SMDP SARSA(lambda) update of one ended choice, in place (module docstring, step 3).
+
+    ``first`` was chosen in ``phi0`` (F,) and ran ``k`` steps with discounted return ``ret``;
+    ``discount = gamma^k``; ``choice`` is the next choice in ``phi`` (ignored when ``done``),
+    ``next_q = Q(s', choice)`` (0 when ``done``). Adds ``phi0`` to ``trace[first]``, shrinks
+    ``alpha`` (1,) by the Dabney & Barto bound ``b = gamma^k e_c' . (sigma phi) - e_c .
+    (sigma phi0)``, adds ``alpha delta sigma e`` to ``weights`` (C, F) and then decays the trace
+    by ``gamma^k lambda`` (ready for the next choice's ``phi0``). ``traced`` (C,) marks the
+    rows of ``trace`` that may be non-zero; only those (and their non-zero entries) are touched.
+    With one step and no options this is SARSA(lambda) (docs/method.md, Learners).
+    """
+    n_features = phi0.shape[0]
+    for j in range(n_features):
+        trace[first, j] += phi0[j]
+    traced[first] = True
+    delta = ret + discount * next_q - _dot(weights[first], phi0)
+    bound = -_scaled_dot(scale, trace[first], phi0)
+    if not done:
+        bound += discount * _scaled_dot(scale, trace[choice], phi)
+    if bound < 0.0:
+        alpha[0] = min(alpha[0], -1.0 / bound)
+    step = alpha[0] * delta
+    decay = discount * lam
+    for c in range(weights.shape[0]):
+        if not traced[c]:
+            continue
+        for j in range(n_features):
+            if trace[c, j] != 0.0:
+                weights[c, j] += step * scale[j] * trace[c, j]
+                trace[c, j] *= decay
 
 
 @njit(cache=True)
@@ -989,24 +1087,7 @@ def run_episodes(
             if not done:
                 choice = _epsilon_greedy_choice(top_w, phi, avail, n_avail, epsilon, q_buf, rng)
                 next_q = _dot(top_w[choice], phi)
-            for j in range(n_top):
-                trace[first, j] += phi0[j]
-            traced[first] = True
-            delta = ret + discount * next_q - _dot(top_w[first], phi0)
-            bound = -_scaled_dot(scale_top, trace[first], phi0)
-            if not done:
-                bound += discount * _scaled_dot(scale_top, trace[choice], phi)
-            if bound < 0.0:
-                top_alpha[0] = min(top_alpha[0], -1.0 / bound)
-            step = top_alpha[0] * delta
-            decay = discount * lam
-            for c in range(n_choices):
-                if not traced[c]:
-                    continue
-                for j in range(n_top):
-                    if trace[c, j] != 0.0:
-                        top_w[c, j] += step * scale_top[j] * trace[c, j]
-                        trace[c, j] *= decay
+            smdp_update(top_w, top_alpha, trace, traced, scale_top, first, phi0, ret, discount, next_q, choice, phi, done, lam)
             if done or t >= params.max_steps:
                 break
         out_returns[i] = total
@@ -1191,10 +1272,11 @@ class Engine:
 
     def run(self, top: TopLevel, options: OptionSet, rng: np.random.Generator, *, first_episode: int,
             n_episodes: int, epsilon: float | None = None, out_success: np.ndarray | None = None,
-            ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+            max_steps: int | None = None) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Learn ``n_episodes`` episodes (in place); returns ``returns (E,)``, ``steps (E,)`` and
         the steps spent inside options ``(E,)``; ``out_success (E,)`` bool, when given, receives
-        whether each episode ended in success."""
+        whether each episode ended in success; ``max_steps`` caps each episode (default
+        ``world.max_steps``; SARSA's random episodes use ``world.explore_max_steps``)."""
         cfg = self.config
         returns = np.empty(n_episodes)  # (E,)
         steps = np.empty(n_episodes, dtype=np.int64)  # (E,)
@@ -1202,8 +1284,9 @@ class Engine:
         success = np.empty(n_episodes, dtype=np.bool_) if out_success is None else out_success  # (E,)
         if success.shape != (n_episodes,) or success.dtype != np.bool_:
             raise ValueError(f"out_success must be a ({n_episodes},) bool array, got {success.shape} {success.dtype}")
+        params = self.world.params if max_steps is None else self.world.params._replace(max_steps=int(max_steps))
         run_episodes(
-            self.world.params, self.lookup, options, top.weights, top.alpha, self.top_arrays_, self.option_arrays_,
+            params, self.lookup, options, top.weights, top.alpha, self.top_arrays_, self.option_arrays_,
             cfg.gamma, cfg.lam, cfg.epsilon if epsilon is None else float(epsilon), cfg.option_gamma, cfg.subgoal_bonus,
             cfg.max_option_steps, cfg.interrupt, int(first_episode), int(n_episodes), rng, returns, steps, option_steps,
             success,
@@ -1249,165 +1332,3 @@ class Engine:
         states = np.atleast_2d(np.asarray(states, dtype=np.float64))
         psi = option_features(self.option_basis, self.lookup, self.world.scale(states), self.regions(states))  # (M, G)
         return np.einsum("mg,oag->moa", psi, options.weights)
-
-
-# ----------------------------------------------------------------------------------------
-# plain per-step reference (same draws, same order; numpy, no compilation)
-
-
-def _vote_plain(x: np.ndarray, lookup: RegionLookup) -> int:
-    sq = ((lookup.nodes - x) ** 2).sum(axis=1)
-    order = np.argsort(sq, kind="stable")[: lookup.k]
-    if sq[order[0]] == 0.0:
-        return int(lookup.node_labels[order[0]])
-    labels = lookup.node_labels[order]
-    votes = np.bincount(labels, minlength=lookup.n_regions)
-    best = labels[0]
-    for label in labels[1:]:
-        if votes[label] > votes[best]:
-            best = label
-    return int(best)
-
-
-class _Plain:
-    """The pieces of the plain reference: observation, choice and the three updates."""
-
-    def __init__(self, engine: Engine, options: OptionSet, top: TopLevel, rng: np.random.Generator):
-        self.e, self.o, self.top, self.rng = engine, options, top, rng
-        self.n_actions = engine.world.n_actions
-
-    def observe(self, state):
-        x = self.e.world.scale(state)
-        phi = self.e.top_basis.features(x)
-        if self.e.lookup.table.shape[0] > 0:
-            region = int(self.e.lookup.table[self.e.world.state_index(state)])
-        else:
-            region = _vote_plain(x, self.e.lookup)
-        psi = option_features(self.e.option_basis, self.e.lookup, x, np.array([region]))[0]
-        return phi, psi, region
-
-    def available(self, region, episode):
-        mine = np.flatnonzero((self.o.source == region) & (self.o.selectable_from <= episode))
-        return np.concatenate([np.arange(self.n_actions), self.n_actions + mine])
-
-    def greedy(self, q, items):
-        ties = np.flatnonzero(q == q.max())
-        pick = int(self.rng.integers(0, len(ties))) if len(ties) > 1 else 0
-        return int(items[ties[pick]])
-
-    def choose(self, phi, avail, epsilon):
-        if self.rng.random() < epsilon:
-            return int(avail[self.rng.integers(0, len(avail))])
-        return self.greedy(self.top.weights[avail] @ phi, avail)
-
-    def update_options(self, region, action, reward, done, next_region, psi, psi2):
-        cfg, sigma = self.e.config, self.e.option_basis.alpha_scale_
-        for o in np.flatnonzero(self.o.source == region):
-            w = self.o.weights[o]
-            base = self.e.world.params.step_reward if done else reward
-            target = base + (cfg.subgoal_bonus if next_region == self.o.target[o] else 0.0)
-            bound = -np.sum(sigma * psi * psi)
-            if not done and next_region == region:
-                q2 = w @ psi2
-                best = int(np.argmax(q2))
-                target += cfg.option_gamma * min(max(q2[best], self.o.value_low[o]), self.o.value_high[o])
-                if best == action:
-                    bound += cfg.option_gamma * np.sum(sigma * psi * psi2)
-            delta = target - w[action] @ psi
-            if bound < 0.0:
-                self.o.alpha[o] = min(self.o.alpha[o], -1.0 / bound)
-            w[action] += self.o.alpha[o] * delta * sigma * psi
-
-    def intra_option_values(self, episode, running, region, action, reward, done, next_region, phi, phi2, psi, avail2):
-        cfg, sigma, w = self.e.config, self.e.top_basis.alpha_scale_, self.top.weights
-        for o in range(self.o.n_options):
-            if o == running or self.o.source[o] != region or self.o.selectable_from[o] > episode:
-                continue
-            q = self.o.weights[o] @ psi
-            if q[action] < q.max():
-                continue
-            row = self.n_actions + o
-            bound = -np.sum(sigma * phi * phi)
-            target = reward
-            if not done:
-                if next_region == region:
-                    target += cfg.gamma * w[row] @ phi2
-                    bound += cfg.gamma * np.sum(sigma * phi * phi2)
-                else:
-                    target += cfg.gamma * np.max(w[avail2] @ phi2)
-            delta = target - w[row] @ phi
-            if bound < 0.0:
-                self.top.alpha[0] = min(self.top.alpha[0], -1.0 / bound)
-            w[row] += self.top.alpha[0] * delta * sigma * phi
-
-
-def run_episodes_plain(engine: Engine, top: TopLevel, options: OptionSet, rng: np.random.Generator, *,
-                       first_episode: int, n_episodes: int, epsilon: float | None = None):
-    """Plain per-step reference of :meth:`Engine.run` (same updates, same draws in the same order)."""
-    cfg, world = engine.config, engine.world
-    eps = cfg.epsilon if epsilon is None else float(epsilon)
-    p = _Plain(engine, options, top, rng)
-    n_actions, sigma, w = world.n_actions, engine.top_basis.alpha_scale_, top.weights
-    returns = np.empty(n_episodes)
-    steps = np.empty(n_episodes, dtype=np.int64)
-    option_steps = np.empty(n_episodes, dtype=np.int64)
-    for i in range(n_episodes):
-        episode = first_episode + i
-        for o in np.flatnonzero(options.selectable_from == episode):
-            if not np.isnan(options.initial_value[o]):
-                w[n_actions + o] = 0.0
-                w[n_actions + o, 0] = options.initial_value[o]
-        trace = np.zeros_like(w)  # (C, F)
-        state = world.reset(rng)
-        phi, psi, region = p.observe(state)
-        avail = p.available(region, episode)
-        choice = p.choose(phi, avail, eps)
-        t, total, in_options, done = 0, 0.0, 0, False
-        while True:
-            first, running, phi0 = choice, choice - n_actions, phi
-            ret, discount, duration = 0.0, 1.0, 0
-            while True:
-                action = choice if running < 0 else p.greedy(options.weights[running] @ psi, np.arange(n_actions))
-                state2, reward, done = world.step(state, action, rng, True)
-                t, duration, total = t + 1, duration + 1, total + reward
-                in_options += running >= 0
-                phi2, psi2, region2 = p.observe(state2)
-                avail2 = p.available(region2, episode)
-                p.intra_option_values(episode, running, region, action, reward, done, region2, phi, phi2, psi, avail2)
-                p.update_options(region, action, reward, done, region2, psi, psi2)
-                ret += discount * reward
-                discount *= cfg.gamma
-                left = region2 != region
-                state, phi, psi, region, avail = state2, phi2, psi2, region2, avail2
-                if done or t >= world.max_steps or running < 0 or left or duration >= cfg.max_option_steps:
-                    break
-                if cfg.interrupt:
-                    q = w[avail] @ phi  # one product, so that Q(s, o) and the max share rounding
-                    if q[avail == first][0] < q.max():
-                        break
-            next_q = 0.0
-            if not done:
-                choice = p.choose(phi, avail, eps)
-                next_q = w[choice] @ phi
-            trace[first] += phi0
-            delta = ret + discount * next_q - w[first] @ phi0
-            bound = -np.sum(sigma * trace[first] * phi0)
-            if not done:
-                bound += discount * np.sum(sigma * trace[choice] * phi)
-            if bound < 0.0:
-                top.alpha[0] = min(top.alpha[0], -1.0 / bound)
-            w += top.alpha[0] * delta * sigma * trace
-            trace *= discount * cfg.lam
-            if done or t >= world.max_steps:
-                break
-        returns[i], steps[i], option_steps[i] = total, t, in_options
-    return returns, steps, option_steps
-
-
-def replay_options_plain(engine: Engine, options: OptionSet, transitions: Transitions, passes: int | None = None) -> None:
-    """Plain reference of :meth:`Engine.replay`."""
-    p = _Plain(engine, options, None, None)
-    observed = [(p.observe(s), p.observe(s2)) for s, s2 in zip(transitions.state, transitions.next_state)]
-    for _ in range(engine.config.replay_passes if passes is None else int(passes)):
-        for ((_, psi, g), (_, psi2, g2)), a, r, d in zip(observed, transitions.action, transitions.reward, transitions.done):
-            p.update_options(g, int(a), float(r), bool(d), g2, psi, psi2)

@@ -40,9 +40,13 @@ Learning, per primitive step ``(s, a, r, s')``:
   one ``alpha`` per option and one for the top level, exactly as in
   :mod:`datlan.agents.sarsa`. Option features: Fourier order 3; top level: order 5.
 
-:func:`scl_episodes` is the compiled learner, :func:`scl_plain` its plain per-step numpy
-reference (same random draws in the same order; both fit classifiers with the shared compiled
-:func:`~datlan.agents.initiation.fit_logistic`, which has its own tests).
+:func:`scl_episodes` is the compiled learner and :func:`scl_greedy_rollout` its greedy episode;
+their plain per-step numpy references are :func:`datlan.agents.reference.scl_plain` and
+:func:`datlan.agents.reference.scl_rollout_plain` (same random draws in the same order; the
+classifier fits call the shared compiled :func:`~datlan.agents.initiation.fit_logistic`, which
+has its own tests). Dot products, tie-broken greedy choices, the SMDP SARSA(lambda) update and
+the cycle repeat are the option engine's (:mod:`datlan.agents.options`), so every learner has
+one numerics.
 
 Shapes: ``A`` primitive actions, ``O`` options (``max_options``), ``C = A + O`` top-level
 choices, ``F`` top-level features, ``G`` option features, ``H`` classifier features, ``d``
@@ -59,8 +63,21 @@ import numpy as np
 from numba import njit
 
 from datlan.agents.initiation import InitiationConfig, fit_logistic, initiation_logit
-from datlan.agents.runner import Evaluation, LearningCurve, Trajectory
-from datlan.agents.sarsa import feature_table, repeat_cycle, state_features
+from datlan.agents.runner import Evaluation, LearningCurve, Trajectory, evaluate
+from datlan.agents.options import (  # the engine's primitives: one numerics for every learner
+    _dot,
+    _epsilon_greedy_choice,
+    _first_max,
+    _greedy_action,
+    _greedy_choice,
+    _n_best,
+    _row_dots,
+    _scaled_dot,
+    feature_table,
+    repeat_cycle,
+    smdp_update,
+    state_features,
+)
 from datlan.envs.core import FOURROOM, env_reset, env_scale, env_state_index, env_step, env_success
 from datlan.envs.world import World
 from datlan.features.fourier import FourierBasis, FourierConfig, fourier_coefficients, fourier_features
@@ -77,7 +94,6 @@ __all__ = [
     "chain_coverage",
     "scl_episodes",
     "scl_greedy_rollout",
-    "scl_plain",
     "SkillChaining",
 ]
 
@@ -292,62 +308,16 @@ def _available(chain, inside, n_actions, out):
 
 
 @njit(cache=True)
-def _dot(w, f):
-    # BLAS ddot: the option rows have up to 4,096 features (order 3 in 6-d games).
-    return np.dot(w, f)
-
-
-@njit(cache=True)
-def _scaled_dot(scale, a, b):
-    total = 0.0
-    for i in range(a.shape[0]):
-        total += scale[i] * a[i] * b[i]
-    return total
-
-
-@njit(cache=True)
-def _choose(top_w, phi, avail, n_avail, epsilon, q_buf, rng):
-    """epsilon-greedy among ``avail[:n_avail]`` with the draws of
-    :func:`datlan.agents.sarsa.epsilon_greedy`: ``random()``, then ``integers(0, n_avail)``
-    below epsilon, else greedy with exact ties broken by ``integers(0, n_ties)``."""
-    if rng.random() < epsilon:
-        return avail[rng.integers(0, n_avail)]
-    return _greedy_choice(top_w, phi, avail, n_avail, q_buf, rng)
-
-
-@njit(cache=True)
-def _greedy_choice(top_w, phi, avail, n_avail, q_buf, rng):
-    best = -np.inf
-    n_ties = 0
-    for i in range(n_avail):
-        q = _dot(top_w[avail[i]], phi)
-        q_buf[i] = q
-        if q > best:
-            best = q
-            n_ties = 1
-        elif q == best:
-            n_ties += 1
-    pick = rng.integers(0, n_ties) if n_ties > 1 else 0
-    for i in range(n_avail):
-        if q_buf[i] == best:
-            if pick == 0:
-                return avail[i]
-            pick -= 1
-    return avail[n_avail - 1]
-
-
-@njit(cache=True)
-def _option_q_step(w, alpha, scale, gamma, psi, action, pseudo, terminal, psi_next):
-    """One off-policy Q-learning step of an option's ``w`` (A, G); returns the new alpha."""
+def _option_q_step(w, alpha, scale, gamma, psi, action, pseudo, terminal, psi_next, q_next):
+    """One off-policy Q-learning step of an option's ``w`` (A, G); returns the new alpha.
+    ``q_next`` (>= A,) receives ``Q_o(s', .)``."""
     bound = -_scaled_dot(scale, psi, psi)
     target = pseudo
     if not terminal:
-        q_next = np.dot(w, psi_next)  # (A,), BLAS gemv
-        best = 0
-        for b in range(1, q_next.shape[0]):
-            if q_next[b] > q_next[best]:
-                best = b
-        target += gamma * q_next[best]
+        q = q_next[: w.shape[0]]
+        _row_dots(w, psi_next, q)
+        best = _first_max(q)
+        target += gamma * q[best]
         if best == action:
             bound += gamma * _scaled_dot(scale, psi, psi_next)
     delta = target - _dot(w[action], psi)
@@ -360,39 +330,9 @@ def _option_q_step(w, alpha, scale, gamma, psi, action, pseudo, terminal, psi_ne
 
 
 @njit(cache=True)
-def _option_action(w, psi, rng):
-    """An option's greedy action ``argmax_a Q_o(s, a)``, exact ties broken by one
-    ``rng.integers(0, n_ties)`` draw (the rule of :func:`datlan.agents.sarsa.greedy_action`)."""
-    q = np.dot(w, psi)  # (A,)
-    best = q.max()
-    n_ties = 0
-    for a in range(q.shape[0]):
-        if q[a] == best:
-            n_ties += 1
-    pick = rng.integers(0, n_ties) if n_ties > 1 else 0
-    for a in range(q.shape[0]):
-        if q[a] == best:
-            if pick == 0:
-                return a
-            pick -= 1
-    return q.shape[0] - 1
-
-
-@njit(cache=True)
-def _first_greedy(w, psi):
-    """First ``argmax_a Q_o(s, a)`` (no tie draw: a consistency test, not a choice)."""
-    q = np.dot(w, psi)  # (A,)
-    best = 0
-    for a in range(1, q.shape[0]):
-        if q[a] > q[best]:
-            best = a
-    return best
-
-
-@njit(cache=True)
 def _intra_option_values(
     chain, top_w, top_alpha, scale_top, gamma, n_actions, running, inside, inside2,
-    action, reward, success, done, phi, phi2, psi, avail2, n_avail2,
+    action, reward, success, done, phi, phi2, psi, avail2, n_avail2, q_act,
 ):
     """Intra-option value learning (Sutton, Precup & Singh 1999) of the top level: every
     trained option other than the running one, available in ``s``, whose greedy action there
@@ -405,7 +345,9 @@ def _intra_option_values(
         k = chain.target[o]
         if k >= 0 and inside[k]:
             continue
-        if _first_greedy(chain.weights[o], psi) != action:
+        q = q_act[: chain.weights.shape[1]]
+        _row_dots(chain.weights[o], psi, q)
+        if _first_max(q) != action:  # the first greedy action (no tie draw: a consistency test)
             continue
         row = n_actions + o
         bound = -_scaled_dot(scale_top, phi, phi)
@@ -580,10 +522,13 @@ def scl_episodes(
     avail = np.empty(n_choices, dtype=np.int64)
     avail2 = np.empty(n_choices, dtype=np.int64)
     q_buf = np.empty(n_choices)
+    q_act = np.empty(n_actions)  # an option's values Q_o(s, .)
+    traced = np.zeros(n_choices, dtype=np.bool_)  # rows of trace that may be non-zero (smdp_update)
     trail = np.empty((window + negative_window, dx))  # (W, d') ring of the states since the last hit
     _extend(chain, coverage_goal)
     for i in range(n_episodes):
         trace[:, :] = 0.0
+        traced[:] = False
         env_reset(params, rng, state)
         state_features(params, coef_top, table_top, state, x, phi)
         state_features(params, coef_opt, table_opt, state, x, psi)
@@ -593,7 +538,7 @@ def scl_episodes(
         trail_len = 0
         trail_owner = _trail_owner(chain, inside)
         n_avail = _available(chain, inside, n_actions, avail)
-        choice = _choose(top_w, phi, avail, n_avail, epsilon, q_buf, rng)
+        choice = _epsilon_greedy_choice(top_w, phi, avail, n_avail, epsilon, q_buf, rng)
         t = 0
         total = 0.0
         in_options = 0
@@ -607,7 +552,7 @@ def scl_episodes(
             discount = 1.0
             duration = 0
             while True:
-                action = choice if running < 0 else _option_action(chain.weights[running], psi, rng)
+                action = choice if running < 0 else _greedy_action(chain.weights[running], psi, q_act, rng)
                 reward, done = env_step(params, state, action, rng, True, state2)
                 t += 1
                 duration += 1
@@ -631,7 +576,7 @@ def scl_episodes(
                     n_avail2 = _available(chain, inside2, n_actions, avail2)
                     _intra_option_values(
                         chain, top_w, top_alpha, scale_top, gamma, n_actions, running, inside, inside2,
-                        action, reward, success, done, phi, phi2, psi, avail2, n_avail2,
+                        action, reward, success, done, phi, phi2, psi, avail2, n_avail2, q_act,
                     )
                 # Option policies, off policy.
                 for o in range(chain.n_created[0]):
@@ -639,7 +584,7 @@ def scl_episodes(
                         reached = _reached(chain, o, success, done, inside2)
                         pseudo = reward + (bonus if reached and chain.target[o] >= 0 else 0.0)
                         chain.alpha[o] = _option_q_step(
-                            chain.weights[o], chain.alpha[o], scale_opt, gamma, psi, action, pseudo, reached or done, psi2
+                            chain.weights[o], chain.alpha[o], scale_opt, gamma, psi, action, pseudo, reached or done, psi2, q_act
                         )
                 # Gestation: the trail of this episode's states, until it first enters the target.
                 g = trail_owner
@@ -684,23 +629,9 @@ def scl_episodes(
             next_q = 0.0
             if not done:
                 n_avail = _available(chain, inside, n_actions, avail)
-                choice = _choose(top_w, phi, avail, n_avail, epsilon, q_buf, rng)
+                choice = _epsilon_greedy_choice(top_w, phi, avail, n_avail, epsilon, q_buf, rng)
                 next_q = _dot(top_w[choice], phi)
-            for j in range(n_top):
-                trace[first, j] += phi0[j]
-            delta = ret + discount * next_q - _dot(top_w[first], phi0)
-            bound = -_scaled_dot(scale_top, trace[first], phi0)
-            if not done:
-                bound += discount * _scaled_dot(scale_top, trace[choice], phi)
-            if bound < 0.0:
-                top_alpha[0] = min(top_alpha[0], -1.0 / bound)
-            step = top_alpha[0] * delta
-            decay = discount * lam
-            for c in range(n_choices):
-                for j in range(n_top):
-                    if trace[c, j] != 0.0:
-                        top_w[c, j] += step * scale_top[j] * trace[c, j]
-                        trace[c, j] *= decay
+            smdp_update(top_w, top_alpha, trace, traced, scale_top, first, phi0, ret, discount, next_q, choice, phi, done, lam)
             if done or t >= params.max_steps:
                 break
         out_returns[i] = total
@@ -713,38 +644,6 @@ def scl_episodes(
                 n_trained += 1
         out_n_trained[i] = n_trained
         out_coverage[i] = chain.coverage[0]
-
-
-@njit(cache=True)
-def _n_best(q, n):
-    """How many of ``q[:n]`` equal their maximum, counted as :func:`_greedy_choice` counts ties."""
-    best = -np.inf
-    n_ties = 0
-    for i in range(n):
-        if q[i] > best:
-            best = q[i]
-            n_ties = 1
-        elif q[i] == best:
-            n_ties += 1
-    return n_ties
-
-
-@njit(cache=True)
-def _option_action_tied(w, psi, rng):
-    """:func:`_option_action` (the same values and draws), and whether a tie drew from ``rng``."""
-    q = np.dot(w, psi)  # (A,)
-    best = q.max()
-    n_ties = 0
-    for a in range(q.shape[0]):
-        if q[a] == best:
-            n_ties += 1
-    pick = rng.integers(0, n_ties) if n_ties > 1 else 0
-    for a in range(q.shape[0]):
-        if q[a] == best:
-            if pick == 0:
-                return a, n_ties > 1
-            pick -= 1
-    return q.shape[0] - 1, n_ties > 1
 
 
 @njit(cache=True)
@@ -806,8 +705,8 @@ def scl_greedy_rollout(
                 action = choice
             else:
                 state_features(params, coef_opt, table_opt, out_states[t], x, psi)
-                action, tied = _option_action_tied(chain.weights[running], psi, rng)
-                ties += tied
+                action = _greedy_action(chain.weights[running], psi, q_buf, rng)
+                ties += _n_best(q_buf, n_actions) > 1
             reward, done = env_step(params, out_states[t], action, rng, noise, out_states[t + 1])
             out_actions[t] = action
             out_rewards[t] = reward
@@ -930,219 +829,5 @@ class SkillChaining:
         return Trajectory(states[: n + 1].copy(), actions[:n].copy(), rewards[:n].copy(), bool(done))
 
     def evaluate(self, env: World, rng: np.random.Generator) -> Evaluation:
-        """Greedy episodes from every ``env.eval_starts`` row, noise off."""
-        return Evaluation.from_trajectories([self.rollout(env, s, rng) for s in env.eval_starts])
-
-
-# ----------------------------------------------------------------------------------------
-# Plain per-step reference
-# ----------------------------------------------------------------------------------------
-
-
-def scl_plain(env: World, config: SclConfig, n_episodes: int, rng: np.random.Generator) -> dict:
-    """Plain per-step numpy reference of :func:`scl_episodes`, from a fresh agent.
-
-    Same algorithm, same random draws in the same order; the classifier fits call the
-    shared :func:`~datlan.agents.initiation.fit_logistic`. Returns a dict with ``returns``
-    (E,), ``steps`` (E,), ``n_trained`` (E,), ``coverage`` (E,), ``actions`` (every primitive
-    action, in order), ``chain`` and ``top_weights``.
-    """
-    cfg, init = config, config.initiation
-    d, n_actions, n_options = env.n_features_in, env.n_actions, config.max_options
-    top = FourierBasis.from_config(d, cfg.agent_fourier)
-    opt = FourierBasis.from_config(d, cfg.option_fourier)
-    clf_coef = fourier_coefficients(d, init.order, min(init.max_nonzero, d))  # (H, d')
-    chain = new_chain(cfg, n_actions, opt.n_features, len(clf_coef), d)
-    top_w = np.zeros((n_actions + n_options, top.n_features))  # (C, F)
-    top_alpha = float(cfg.alpha)
-    sigma_top, sigma_opt = top.alpha_scale_, opt.alpha_scale_
-    gamma = cfg.gamma
-    trained = lambda o: chain.status[o] == TRAINED  # noqa: E731
-
-    def membership(x):
-        logits = chain.clf_weights @ np.cos(np.pi * clf_coef @ x)  # (O,)
-        return (logits > 0.0) & (chain.status == TRAINED)
-
-    def success(next_state, done):
-        if not done:
-            return False
-        n_enemies = (n_actions - 1) // 2  # Combat: 2n + 1 actions; enemy i's HP at 3 + 3 i + 2
-        return env.discrete or bool(np.all(next_state[5 : 3 + 3 * n_enemies : 3] <= 0.0))
-
-    def reached(o, succ, done, inside_next):
-        k = chain.target[o]
-        return succ or (k >= 0 and not done and bool(inside_next[k]))
-
-    def available(inside):
-        return list(range(n_actions)) + [
-            n_actions + o for o in range(n_options) if inside[o] and (chain.target[o] < 0 or not inside[chain.target[o]])
-        ]
-
-    def pick_tie(q):
-        ties = np.flatnonzero(q == q.max())
-        return int(ties[0]) if len(ties) == 1 else int(ties[rng.integers(0, len(ties))])
-
-    def choose(phi, avail):
-        if rng.random() < cfg.epsilon:
-            return avail[int(rng.integers(0, len(avail)))]
-        return avail[pick_tie(top_w[avail] @ phi)]
-
-    def q_step(o, psi, action, pseudo, terminal, psi_next):
-        w = chain.weights[o]
-        bound = -np.sum(sigma_opt * psi * psi)
-        target = pseudo
-        if not terminal:
-            q_next = w @ psi_next
-            best = int(np.argmax(q_next))
-            target += gamma * q_next[best]
-            if best == action:
-                bound += gamma * np.sum(sigma_opt * psi * psi_next)
-        delta = target - w[action] @ psi
-        if bound < 0.0:
-            chain.alpha[o] = min(chain.alpha[o], -1.0 / bound)
-        w[action] += chain.alpha[o] * delta * sigma_opt * psi
-
-    def add_negative(o, x):
-        head = chain.neg_head[o]
-        chain.negatives[o, head] = x
-        chain.neg_head[o] = (head + 1) % cfg.max_negatives
-        chain.n_neg[o] = min(chain.n_neg[o] + 1, cfg.max_negatives)
-
-    def refit(o):
-        examples = np.concatenate([chain.positives[o, : chain.n_pos[o]], chain.negatives[o, : chain.n_neg[o]]])
-        labels = np.arange(len(examples)) < chain.n_pos[o]
-        chain.clf_weights[o] = fit_logistic(np.cos(np.pi * examples @ clf_coef.T), labels, init.l2, init.max_iter, init.tol)
-
-    def coverage():
-        logits = np.cos(np.pi * env.scale(env.start_states) @ clf_coef.T) @ chain.clf_weights.T  # (K, O)
-        return float(np.mean(np.any((logits > 0.0) & (chain.status == TRAINED), axis=1)))
-
-    def gestating():
-        n = chain.n_created[0]
-        return n - 1 if n > 0 and chain.status[n - 1] == GESTATING else -1
-
-    def extend():
-        n = chain.n_created[0]
-        if n >= n_options or (n > 0 and not trained(n - 1)) or (n > 0 and chain.coverage[0] >= cfg.coverage):
-            return
-        chain.status[n], chain.target[n] = GESTATING, (GOAL if n == 0 else n - 1)
-        chain.n_created[0] = n + 1
-
-    def train(g):
-        refit(g)
-        chain.status[g] = TRAINED
-        rows = [c for c in range(n_actions + n_options) if c < n_actions or (trained(c - n_actions) and c - n_actions != g)]
-        phis = top.features(chain.positives[g, : chain.n_pos[g]])  # (P, F)
-        top_w[n_actions + g] = 0.0
-        top_w[n_actions + g, 0] = np.max(phis @ top_w[rows].T)
-
-    def observe(state):
-        x = env.scale(state)
-        return x, top.features(x), opt.features(x), membership(x)
-
-    slots = cfg.positive_window + cfg.negative_window
-    returns, steps, n_trained, covered, actions = [], [], [], [], []
-    extend()
-    for _ in range(n_episodes):
-        trace = np.zeros_like(top_w)  # (C, F)
-        state = env.reset(rng)
-        x, phi, psi, inside = observe(state)
-        trail: list[np.ndarray] = []
-        owner = gestating()
-        if owner >= 0 and chain.target[owner] >= 0 and inside[chain.target[owner]]:
-            owner = -1
-        choice = choose(phi, available(inside))
-        t, total, done = 0, 0.0, False
-        while True:
-            first, running, phi0, x0 = choice, choice - n_actions, phi, x
-            ret, discount, duration = 0.0, 1.0, 0
-            while True:
-                action = choice if running < 0 else pick_tie(chain.weights[running] @ psi)
-                actions.append(action)
-                next_state, reward, done = env.step(state, action, rng, True)
-                t, duration, total = t + 1, duration + 1, total + reward
-                succ = success(next_state, done)
-                x2, phi2, psi2, inside2 = observe(next_state)
-                if cfg.intra_option:
-                    for o in range(chain.n_created[0]):
-                        k = chain.target[o]
-                        if o == running or not inside[o] or (k >= 0 and inside[k]):
-                            continue
-                        if int(np.argmax(chain.weights[o] @ psi)) != action:
-                            continue
-                        row = n_actions + o
-                        u, bound = reward, -np.sum(sigma_top * phi * phi)
-                        if not done:
-                            if reached(o, succ, done, inside2):  # as updated by the options before o
-                                u += gamma * max(top_w[c] @ phi2 for c in available(inside2))
-                            else:
-                                u += gamma * top_w[row] @ phi2
-                                bound += gamma * np.sum(sigma_top * phi * phi2)
-                        if bound < 0.0:
-                            top_alpha = min(top_alpha, -1.0 / bound)
-                        top_w[row] += top_alpha * (u - top_w[row] @ phi) * sigma_top * phi
-                for o in range(chain.n_created[0]):
-                    if chain.status[o] == GESTATING or inside[o] or o == running:
-                        hit = reached(o, succ, done, inside2)
-                        q_step(o, psi, action, reward + (cfg.subgoal_bonus if hit and chain.target[o] >= 0 else 0.0), hit or done, psi2)
-                g = owner
-                if g >= 0 and g == gestating():
-                    trail = (trail + [x])[-slots:]
-                    if reached(g, succ, done, inside2):
-                        n_pos = min(len(trail), cfg.positive_window)
-                        for row in trail[: len(trail) - n_pos]:
-                            add_negative(g, row)
-                        chain.positives[g, chain.n_pos[g] : chain.n_pos[g] + n_pos] = trail[len(trail) - n_pos :]
-                        chain.n_pos[g] += n_pos
-                        owner = -1
-                        chain.hits[g] += 1
-                        if chain.hits[g] >= cfg.gestation_hits:
-                            train(g)
-                            chain.coverage[0] = coverage()
-                            extend()
-                            inside2 = membership(x2)
-                ret += discount * reward
-                discount *= gamma
-                stop = done or t >= env.max_steps or running < 0
-                if running >= 0:
-                    if reached(running, succ, done, inside2):
-                        stop = True
-                    elif done or duration >= cfg.option_timeout:
-                        stop = True
-                        chain.failures[running] += 1
-                        add_negative(running, x0)
-                        refit(running)
-                        chain.coverage[0] = coverage()
-                        extend()
-                        inside2 = membership(x2)
-                state, x, phi, psi, inside = next_state, x2, phi2, psi2, inside2
-                if stop:
-                    break
-            next_q = 0.0
-            if not done:
-                choice = choose(phi, available(inside))
-                next_q = top_w[choice] @ phi
-            trace[first] += phi0
-            delta = ret + discount * next_q - top_w[first] @ phi0
-            bound = -np.sum(sigma_top * trace[first] * phi0)
-            if not done:
-                bound += discount * np.sum(sigma_top * trace[choice] * phi)
-            if bound < 0.0:
-                top_alpha = min(top_alpha, -1.0 / bound)
-            top_w += top_alpha * delta * sigma_top * trace
-            trace *= discount * cfg.lam
-            if done or t >= env.max_steps:
-                break
-        returns.append(total)
-        steps.append(t)
-        n_trained.append(int(np.sum(chain.status == TRAINED)))
-        covered.append(float(chain.coverage[0]))
-    return {
-        "returns": np.array(returns),
-        "steps": np.array(steps, dtype=np.int64),
-        "n_trained": np.array(n_trained, dtype=np.int64),
-        "coverage": np.array(covered),
-        "actions": actions,
-        "chain": chain,
-        "top_weights": top_w,
-    }
+        """Greedy episodes from every ``env.eval_starts`` row, noise off (:func:`~datlan.agents.runner.evaluate`)."""
+        return evaluate(lambda start, r: self.rollout(env, start, r), env, rng)

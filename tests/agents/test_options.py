@@ -1,5 +1,8 @@
-"""The option engine: fast kernel against the plain reference, gestation, initial values,
-same-seed reruns, and option policies that reach their target region."""
+"""The option engine: fast kernel against the plain reference (learning, replay and greedy
+rollouts, bit for bit on every drawn seed), gestation, initial values, same-seed reruns, and
+option policies that reach their target region."""
+
+import functools
 
 import dataclasses
 import sys
@@ -24,10 +27,9 @@ from datlan.agents.options import (
     options_from_regions,
     region_boxes,
     region_lookup,
-    replay_options_plain,
-    run_episodes_plain,
     value_bounds,
 )
+from datlan.agents.reference import engine_rollout_plain, replay_options_plain, run_episodes_plain
 from datlan.agents.gsl import GslConfig
 from datlan.agents.runner import explore
 from datlan.features.fourier import FourierBasis, fourier_features
@@ -86,22 +88,25 @@ def test_fast_replay_matches_plain(classic):
     engine.replay(fast, tr, passes=2)
     replay_options_plain(engine, plain, tr, passes=2)
     assert np.abs(fast.weights).max() > 1.0  # it learned something
-    np.testing.assert_allclose(fast.weights, plain.weights, rtol=1e-9, atol=1e-9)
-    np.testing.assert_allclose(fast.alpha, plain.alpha, rtol=1e-12)
+    assert np.array_equal(fast.weights, plain.weights)
+    assert np.array_equal(fast.alpha, plain.alpha)
+
+
+@functools.lru_cache(maxsize=None)
+def _setup_cached(world_name, seed):
+    return _setup(world_name, seed=seed)
 
 
 # game5: 6 dims, so the options' full order-3 basis has 4^6 = 4,096 features (the kernel reuses
-# repeated features and shares products between options). The plain reference sums with BLAS,
-# so a Q-value that should be 0 can differ in sign by rounding and flip a tie; with 4,096
-# features some seeds meet such a flip within 6 episodes (game5 seed 3 does, before and after
-# the kernel's speed-ups); seed 1 does not.
-@pytest.mark.parametrize("world_name, seed, interrupt", [("classic", 0, False), ("classic", 0, True),
-                                                         ("game1", 3, False), ("game5", 1, True)])
-def test_fast_run_matches_plain(world_name, seed, interrupt, classic):
-    if world_name == "classic":
-        world, tr, graph, regions, engine = classic
-    else:
-        world, tr, graph, regions, engine = _setup(world_name, seed=seed)
+# repeated features and shares products between options). Kernel and reference sum every dot
+# product left to right (datlan.agents.reference), so they agree bit for bit on every seed;
+# game5 with world seed 3 is the world where a BLAS-summed reference once flipped a tie.
+@pytest.mark.parametrize("world_name, world_seed, interrupt", [("classic", 0, False), ("classic", 0, True),
+                                                               ("game1", 3, False), ("game5", 3, True)])
+@settings(max_examples=3, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1))
+def test_fast_run_equals_plain_bit_for_bit(world_name, world_seed, interrupt, seed):
+    world, tr, graph, regions, engine = _setup_cached(world_name, world_seed)
     engine = Engine(world, engine.top_basis, engine.option_basis, engine.lookup,
                     dataclasses.replace(engine.config, interrupt=interrupt))
     options, top = _fresh(engine, regions)
@@ -109,15 +114,32 @@ def test_fast_run_matches_plain(world_name, seed, interrupt, classic):
     fast_o, fast_t = _copy(options, top)
     plain_o, plain_t = _copy(options, top)
     n = 6
-    r1, s1, k1 = engine.run(fast_t, fast_o, np.random.default_rng(11), first_episode=0, n_episodes=n)
-    r2, s2, k2 = run_episodes_plain(engine, plain_t, plain_o, np.random.default_rng(11), first_episode=0, n_episodes=n)
-    np.testing.assert_array_equal(s1, s2)
-    np.testing.assert_array_equal(k1, k2)
-    np.testing.assert_allclose(r1, r2, rtol=1e-9, atol=1e-9)
-    assert k1.sum() > 0  # options ran
-    np.testing.assert_allclose(fast_t.weights, plain_t.weights, rtol=1e-7, atol=1e-7)
-    np.testing.assert_allclose(fast_o.weights, plain_o.weights, rtol=1e-7, atol=1e-7)
-    np.testing.assert_allclose(fast_t.alpha, plain_t.alpha, rtol=1e-9)
+    fast_rng, plain_rng = np.random.default_rng(seed), np.random.default_rng(seed)
+    r1, s1, k1 = engine.run(fast_t, fast_o, fast_rng, first_episode=0, n_episodes=n)
+    r2, s2, k2 = run_episodes_plain(engine, plain_t, plain_o, plain_rng, first_episode=0, n_episodes=n)
+    assert np.array_equal(s1, s2) and np.array_equal(k1, k2) and np.array_equal(r1, r2)
+    assert np.array_equal(fast_t.weights, plain_t.weights) and np.array_equal(fast_o.weights, plain_o.weights)
+    assert np.array_equal(fast_t.alpha, plain_t.alpha) and np.array_equal(fast_o.alpha, plain_o.alpha)
+    assert fast_rng.bit_generator.state == plain_rng.bit_generator.state
+
+    # greedy rollouts of what was learned, options selectable, ties drawn alike
+    fast_rng, plain_rng = np.random.default_rng(seed + 1), np.random.default_rng(seed + 1)
+    starts = world.eval_starts[:: max(1, len(world.eval_starts) // 4)]
+    for start in starts:
+        fast, fast_choices = engine.rollout(fast_t, fast_o, start, fast_rng, episode=n, max_steps=300, closed_form=False)
+        plain, plain_choices = engine_rollout_plain(engine, fast_t, fast_o, start, plain_rng, episode=n, max_steps=300)
+        assert fast.done == plain.done and np.array_equal(fast_choices, plain_choices)
+        assert np.array_equal(fast.states, plain.states) and np.array_equal(fast.actions, plain.actions)
+        assert np.array_equal(fast.rewards, plain.rewards)
+    assert fast_rng.bit_generator.state == plain_rng.bit_generator.state
+
+
+def test_options_ran_in_the_compared_runs():
+    """The comparison above exercises options: on classic they run in the first episodes."""
+    world, tr, graph, regions, engine = _setup_cached("classic", 0)
+    options, top = _fresh(engine, regions)
+    _, _, in_options = engine.run(top, options, np.random.default_rng(11), first_episode=0, n_episodes=6)
+    assert in_options.sum() > 0
 
 
 def test_same_seed_same_run(classic):

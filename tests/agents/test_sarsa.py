@@ -1,4 +1,5 @@
-"""SARSA(lambda): updates by hand, the Dabney-Barto bound, fast-vs-plain agreement, learning."""
+"""SARSA(lambda), the option engine with no options: updates by hand, the Dabney-Barto bound,
+fast-vs-plain agreement (learning and greedy rollouts, bit for bit on every drawn seed), learning."""
 
 from __future__ import annotations
 
@@ -10,16 +11,9 @@ import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from datlan.agents import (
-    SarsaConfig,
-    SarsaLambda,
-    explore,
-    feature_table,
-    greedy_action,
-    greedy_rollout,
-    sarsa_lambda_plain,
-    sarsa_lambda_step,
-)
+from datlan.agents import SarsaConfig, SarsaLambda, explore, feature_table
+from datlan.agents.options import _greedy_choice, greedy_rollout, smdp_update
+from datlan.agents.reference import sarsa_plain, sarsa_rollout_plain
 from datlan.envs import shortest_path_lengths
 from datlan.features import FourierBasis
 from datlan.rng import make_rng
@@ -40,8 +34,17 @@ def test_defaults_equal_conf():
 
 
 def step(w, e, alpha, phi, a, r, phi_next, a_next, terminal, gamma=0.5, lam=0.5, scale=None):
+    """One SARSA(lambda) step through the engine's SMDP update (k = 1); returns the new alpha.
+
+    The engine decays the trace after the update (ready for the next step), so ``e`` leaves
+    decayed by ``gamma lam``."""
     scale = np.ones(w.shape[1]) if scale is None else scale
-    return sarsa_lambda_step(w, e, scale, alpha, gamma, lam, np.array(phi, float), a, r, np.array(phi_next, float), a_next, terminal)
+    phi, phi_next = np.array(phi, float), np.array(phi_next, float)
+    next_q = 0.0 if terminal else float(w[a_next] @ phi_next)
+    alpha_box = np.array([alpha])
+    smdp_update(w, alpha_box, e, np.ones(w.shape[0], dtype=np.bool_), scale, a, phi, r, gamma, next_q, a_next, phi_next,
+                terminal, lam)
+    return alpha_box[0]
 
 
 def test_two_steps_by_hand():
@@ -50,13 +53,13 @@ def test_two_steps_by_hand():
     # step 1: delta = 1; e_0 = phi; bound -(1 + 0.25) -> alpha 0.8; w = 0.8 e
     alpha = step(w, e, 1.0, [1.0, 0.5], 0, 1.0, [1.0, -0.5], 1, False)
     assert alpha == pytest.approx(0.8)
-    assert e.tolist() == [[1.0, 0.5], [0.0, 0.0]]
+    assert e.tolist() == [[0.25, 0.125], [0.0, 0.0]]  # phi, then decayed by gamma lam
     assert np.allclose(w, [[0.8, 0.4], [0.0, 0.0]])
     # step 2: Q(s', 0) = 0.8 + 0.2 = 1; delta = -1 + 0.5 * 1 - 0 = -0.5
     # e = 0.25 e + phi in row 1; bound = -1.25 + 0.5 * (0.25 + 0.0625) > -1 / 0.8: alpha stays
     alpha = step(w, e, alpha, [1.0, -0.5], 1, -1.0, [1.0, 0.5], 0, False)
     assert alpha == pytest.approx(0.8)
-    assert np.allclose(e, [[0.25, 0.125], [1.0, -0.5]])
+    assert np.allclose(e, 0.25 * np.array([[0.25, 0.125], [1.0, -0.5]]))
     assert np.allclose(w, [[0.7, 0.35], [-0.4, 0.2]])
 
 
@@ -108,22 +111,31 @@ def test_alpha_never_increases_and_never_overshoots(seed, n_steps, gamma, lam):
         terminal = bool(rng.random() < 0.2)
         target = r + (0.0 if terminal else gamma * w[a_next] @ phi_next)
         delta = target - w[a] @ phi
-        new_alpha = sarsa_lambda_step(w, e, scale, alpha, gamma, lam, phi, int(a), r, phi_next, int(a_next), terminal)
+        e_now = e.copy()  # the trace the update uses: the (already decayed) trace plus phi in row a
+        e_now[a] += phi
+        new_alpha = step(w, e, alpha, phi, int(a), r, phi_next, int(a_next), terminal, gamma, lam, scale)
         assert new_alpha <= alpha
         alpha = new_alpha
         new_delta = r + (0.0 if terminal else gamma * w[a_next] @ phi_next) - w[a] @ phi
-        product = (0.0 if terminal else gamma * scale @ (e[a_next] * phi_next)) - scale @ (e[a] * phi)
+        product = (0.0 if terminal else gamma * scale @ (e_now[a_next] * phi_next)) - scale @ (e_now[a] * phi)
         tol = 1e-9 * (1 + abs(delta))
         assert new_delta * delta >= -tol * abs(delta)  # no sign flip: no overshoot
         if product < 0:  # the update moves toward the target: it must not go past it
             assert abs(new_delta) <= abs(delta) + tol
 
 
+def greedy_action(w, phi, rng):
+    every = np.arange(w.shape[0], dtype=np.int64)
+    return _greedy_choice(w, phi, every, len(every), np.empty(len(every)), rng)
+
+
 def test_greedy_ties_are_broken_by_the_rng_and_only_then_draw():
     w = np.array([[1.0], [2.0], [2.0], [0.0]])
     rng = make_rng(0)
-    picks = {greedy_action(w, np.ones(1), rng) for _ in range(200)}
-    assert picks == {1, 2}
+    picks = [greedy_action(w, np.ones(1), rng) for _ in range(200)]
+    assert set(picks) == {1, 2}
+    again = make_rng(0)
+    assert picks == [1 + int(again.integers(0, 2)) for _ in range(200)]  # one integers(0, n_ties) draw each
     w[2] = 1.5
     rng = make_rng(0)
     state = rng.bit_generator.state
@@ -134,39 +146,59 @@ def test_greedy_ties_are_broken_by_the_rng_and_only_then_draw():
 @pytest.mark.parametrize(
     "name, overrides, config",
     [
-        ("classic", (), SarsaConfig()),
+        ("classic", ("max_steps=400",), SarsaConfig()),
         ("env5", ("max_steps=300",), SarsaConfig()),
         ("game5", (), SarsaConfig()),
         ("classic", ("explore_max_steps=50", "max_steps=400"), SarsaConfig(n_random_episodes=3)),
     ],
 )
-def test_fast_kernel_agrees_with_plain_reference_step_for_step(name, overrides, config):
+@settings(max_examples=3, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1))
+def test_fast_kernel_equals_plain_reference_bit_for_bit(name, overrides, config, seed):
+    """On every drawn seed: the same steps, returns, weights and step size, and the same draws."""
     env = world(name, *overrides)
+    n_episodes = 8
+    fast_rng, plain_rng = make_rng(seed, "sarsa", name), make_rng(seed, "sarsa", name)
     agent = SarsaLambda(config)
-    n_episodes = 12
-    curve = agent.learn(env, n_episodes, make_rng(0, "sarsa", name))
-    basis = FourierBasis.from_config(env.n_features_in, config.fourier)
-    weights = np.zeros((env.n_actions, basis.n_features))
-    plain_rng = make_rng(0, "sarsa", name)
-    returns, steps, alpha, actions = sarsa_lambda_plain(env, basis, weights, config.alpha, config, n_episodes, plain_rng)
+    curve = agent.learn(env, n_episodes, fast_rng)
+    plain = SarsaLambda(config)
+    plain._setup(env)
+    returns, steps = sarsa_plain(plain, env, n_episodes, plain_rng)
     assert np.array_equal(curve.steps, steps)
-    assert len(actions) == steps.sum()
-    np.testing.assert_allclose(curve.returns, returns, rtol=0, atol=1e-9)
-    np.testing.assert_allclose(agent.weights_, weights, rtol=0, atol=1e-9)
-    assert agent.alpha_ == pytest.approx(alpha, rel=1e-9)
-    # the same number of draws: every action choice, tie break and hit drew alike
-    fast_rng = make_rng(0, "sarsa", name)
-    SarsaLambda(config).learn(env, n_episodes, fast_rng)
+    assert np.array_equal(curve.returns, returns)
+    assert np.array_equal(agent.weights_, plain.weights_)
+    assert agent.alpha_ == plain.alpha_
+    assert fast_rng.bit_generator.state == plain_rng.bit_generator.state
+
+
+@pytest.mark.parametrize("name, overrides", [("classic", ("max_steps=300",)), ("game5", ())])
+@settings(max_examples=4, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), tie=st.booleans())
+def test_greedy_rollout_equals_plain_reference_bit_for_bit(name, overrides, seed, tie):
+    """Learned, random or tied weights: every evaluation episode is the plain one, draws included."""
+    env = world(name, *overrides)
+    agent = SarsaLambda()
+    agent.learn(env, 3, make_rng(seed, "sarsa", name))
+    if tie:  # actions 0 and 1 tie everywhere: every greedy step draws
+        agent.weights_[1] = agent.weights_[0]
+    fast_rng, plain_rng = make_rng(seed, "eval"), make_rng(seed, "eval")
+    for start in env.eval_starts[:: max(1, len(env.eval_starts) // 6)]:
+        fast = agent.rollout(env, start, fast_rng, closed_form=False)
+        plain = sarsa_rollout_plain(agent, env, start, plain_rng)
+        assert fast.done == plain.done
+        for a, b in ((fast.states, plain.states), (fast.actions, plain.actions), (fast.rewards, plain.rewards)):
+            assert np.array_equal(a, b)
     assert fast_rng.bit_generator.state == plain_rng.bit_generator.state
 
 
 def rollout(agent, env, start, rng, closed_form, cap):
     """The greedy kernel's arrays, cut to the episode, and where its closed form began."""
     states, actions, rewards = np.empty((cap + 1, env.state_dim)), np.empty(cap, dtype=np.int64), np.empty(cap)
-    b = agent.basis_
-    n, done, closed_from = greedy_rollout(env.params, agent.weights_, b.nonzero_dims_, b.nonzero_mults_, b.order,
-                                          agent.table_, np.asarray(start, dtype=np.float64), cap, rng, False,
-                                          states, actions, rewards, closed_form)
+    e = agent.engine_
+    n, done, closed_from = greedy_rollout(env.params, e.lookup, agent.options_, agent.weights_, e.top_arrays_,
+                                          e.option_arrays_, e.config.max_option_steps, e.config.interrupt, 0,
+                                          np.asarray(start, dtype=np.float64), cap, rng, False, states, actions, rewards,
+                                          np.empty(cap, dtype=np.int64), closed_form)
     return (n, done, states[: n + 1], actions[:n], rewards[:n]), closed_from
 
 
