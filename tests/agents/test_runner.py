@@ -12,6 +12,7 @@ from datlan.agents import (
     LearningCurve,
     SarsaLambda,
     Trajectory,
+    evaluate,
     explore,
     explore_plain,
     learning_table,
@@ -33,16 +34,16 @@ class AlwaysEast:
     def learn(self, env, n_episodes, rng):
         return LearningCurve.from_steps(np.zeros(n_episodes), np.ones(n_episodes, dtype=np.int64))
 
+    def rollout(self, env, start, rng):
+        states, rewards, state, done = [start], [], start, False
+        while not done and len(rewards) < 20:
+            state, reward, done = env.step(state, 3, rng, noise=False)
+            states.append(state)
+            rewards.append(reward)
+        return Trajectory(np.array(states), np.full(len(rewards), 3), np.array(rewards), done)
+
     def evaluate(self, env, rng):
-        trajectories = []
-        for start in env.eval_starts:
-            states, rewards, state, done = [start], [], start, False
-            while not done and len(rewards) < 20:
-                state, reward, done = env.step(state, 3, rng, noise=False)
-                states.append(state)
-                rewards.append(reward)
-            trajectories.append(Trajectory(np.array(states), np.full(len(rewards), 3), np.array(rewards), done))
-        return Evaluation.from_trajectories(trajectories)
+        return evaluate(lambda start, r: self.rollout(env, start, r), env, rng)
 
 
 def test_sarsa_and_hand_made_agents_implement_the_protocol():
@@ -57,6 +58,21 @@ def test_hand_made_agent_evaluation_is_known():
     assert record.evaluation.steps.tolist() == [2, 1]
     assert record.evaluation.returns.tolist() == [998.0, 999.0]
     assert [t.states.shape for t in record.evaluation.trajectories] == [(3, 2), (2, 2)]
+
+
+def test_evaluate_runs_one_rollout_per_start_in_order_with_one_generator():
+    """The one evaluation: starts in ``env.eval_starts`` order, as float64, sharing ``rng``."""
+    env = make_env({"kind": "fourroom", "name": "corridor", "layout": "#####\n#..G#\n#####"})
+    seen = []
+
+    def rollout(start, rng):
+        seen.append((start.dtype, start.tolist(), int(rng.integers(0, 1000))))
+        return Trajectory(start[None, :], np.zeros(0, dtype=np.int64), np.zeros(0), False)
+
+    result = evaluate(rollout, env, make_rng(4))
+    draws = make_rng(4).integers(0, 1000, size=len(env.eval_starts)).tolist()
+    assert seen == [(np.dtype(np.float64), s.tolist(), d) for s, d in zip(env.eval_starts, draws)]
+    assert isinstance(result, Evaluation) and result.steps.tolist() == [0] * len(env.eval_starts)
 
 
 def test_run_seeds_records_and_evaluates_every_seed():
