@@ -8,7 +8,7 @@ DATL_AN-MF learns the target through the runner's ``learn`` given them
 gestation and the option engine. The timed rate is target agent-steps per second of that call,
 what learn_target runs per agent; an agent without the inputs adds the DANN's time. S7 is the
 heavy one: 6 state dims, so each option has ``4^6 = 4,096`` features. The plain rate is
-:func:`datlan.agents.options.run_episodes_plain`, the per-step numpy reference of the same
+:func:`datlan.agents.reference.run_episodes_plain`, the per-step numpy reference of the same
 engine, on copies of the first seed's transferred options and top level.
 
 Each line's note gives what the same runs learned, beside GSL and SARSA on the same target and
@@ -22,9 +22,12 @@ import numpy as np
 
 from bench.harness import BenchResult, timed, world
 from datlan.agents import SarsaLambda
-from datlan.agents.datlan import DatlanAgent, DatlanConfig, SourceKnowledge, target_samples, transfer_inputs
+from datlan.agents.datlan import (DatlanAgent, DatlanConfig, SourceKnowledge, draw_dann_seed, target_samples,
+                                  transfer_inputs)
+from datlan.agents.runner import PhaseRngs, explore
 from datlan.agents.gsl import GSL
-from datlan.agents.options import OptionSet, TopLevel, run_episodes_plain
+from datlan.agents.options import OptionSet, TopLevel
+from datlan.agents.reference import run_episodes_plain
 from datlan.metrics.learning import interactions_to_convergence
 from datlan.rng import make_rng
 from datlan.transfer.dann import DANN, DannConfig
@@ -48,7 +51,10 @@ def _copy(options: OptionSet, top: TopLevel) -> tuple[OptionSet, TopLevel]:
 
 def _inputs(env, knowledge: SourceKnowledge, seed: int):
     """export_samples, train_dann and filter_knn for one seed: the agent's samples, a DANN, the filter."""
-    _, samples, dann_seed = target_samples(env, DatlanConfig(), make_rng(seed, "datlan_mf", env.name))
+    rngs = PhaseRngs.of(seed, "datlan_mf", env.name)  # the phases' generators, as the pipeline's
+    cfg = DatlanConfig()
+    samples = target_samples(env, explore(env, cfg.n_random_episodes, rngs.explore), cfg, rngs.samples)
+    dann_seed = draw_dann_seed(rngs.dann)
     dann = DANN(DannConfig()).fit(knowledge.samples.x, knowledge.labels, samples.x, seed=dann_seed)
     return transfer_inputs(dann, dann_seed, knowledge, samples)
 
@@ -65,13 +71,13 @@ def run(quick: bool = False) -> list[BenchResult]:
             knowledge.append(SourceKnowledge.from_gsl(gsl, source_env, make_rng(seed, "samples", source_env.name)))
         inputs, dann_seconds = timed(lambda: [_inputs(target_env, knowledge[s], s) for s in range(n_seeds)])
         warm = DatlanAgent(DatlanConfig(), knowledge[0], transfer=inputs[0])  # compile outside timing
-        warm.learn(target_env, 12, make_rng(0, "datlan_mf", target_env.name))
+        warm.learn(target_env, 12, PhaseRngs.of(0, "datlan_mf", target_env.name))
 
         def learn_all():
             runs = []
             for seed in range(n_seeds):
                 agent = DatlanAgent(DatlanConfig(), knowledge[seed], transfer=inputs[seed])
-                runs.append((agent, agent.learn(target_env, n_episodes, make_rng(seed, agent.name, target_env.name))))
+                runs.append((agent, agent.learn(target_env, n_episodes, PhaseRngs.of(seed, agent.name, target_env.name))))
             return runs
 
         runs, seconds = timed(learn_all)

@@ -3,7 +3,7 @@
 The fast run is :class:`datlan.agents.gsl.GSL` as the pipeline runs it, one generator per seed
 (exploration, graph, regions, option replay and the compiled SMDP SARSA(lambda) kernel; the
 steps counted are every primitive step, the 10 random episodes included). The plain run is
-:func:`datlan.agents.options.run_episodes_plain`, the per-step numpy reference of the same
+:func:`datlan.agents.reference.run_episodes_plain`, the per-step numpy reference of the same
 engine, continuing the first seed's agent for a few episodes (it is far slower, so it gets a
 smaller share of the same workload). The note gives the learning figures of the fast run:
 mean interactions to convergence (docs/method.md, Metrics, conf/metrics/default.yaml) and the mean episode
@@ -16,7 +16,8 @@ import numpy as np
 
 from bench.harness import BenchResult, timed, world
 from datlan.agents.gsl import GSL
-from datlan.agents.options import OptionSet, TopLevel, run_episodes_plain
+from datlan.agents.options import OptionSet, TopLevel
+from datlan.agents.reference import run_episodes_plain
 from datlan.metrics.learning import interactions_to_convergence
 from datlan.rng import make_rng
 

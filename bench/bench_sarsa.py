@@ -1,13 +1,13 @@
 """SARSA(lambda), order-5 Fourier, 30 seeds: ``classic`` (full basis) and Combat game5 (coupled).
 
 The fast run is the numba kernel over every seed (one generator per seed, as the pipeline runs
-them); the plain run is :func:`datlan.agents.sarsa.sarsa_lambda_plain`, the per-step numpy
+them); the plain run is :func:`datlan.agents.reference.sarsa_plain`, the per-step numpy
 reference of the same learner, on the first seed's first episodes (it is ~50x slower, so it
 gets a smaller share of the same workload; rates are steps per second of each).
 
 The evaluation line is the greedy evaluation of ``classic`` from every start after a short
 learning run (most greedy episodes then loop to the 10,000-step cap): the closed form
-(:func:`datlan.agents.sarsa.greedy_rollout` repeating a detected cycle) against the same
+(:func:`datlan.agents.options.greedy_rollout` repeating a detected cycle) against the same
 episodes run out (``closed_form=False``); its rates count the evaluation steps either accounts
 for, and the two give identical trajectories.
 """
@@ -17,7 +17,8 @@ from __future__ import annotations
 import numpy as np
 
 from bench.harness import BenchResult, best_of, timed, world
-from datlan.agents import SarsaConfig, SarsaLambda, sarsa_lambda_plain
+from datlan.agents import SarsaConfig, SarsaLambda
+from datlan.agents.reference import sarsa_plain
 from datlan.features import FourierBasis
 from datlan.rng import make_rng
 
@@ -35,10 +36,9 @@ def _fast(env, n_seeds: int, n_episodes: int) -> int:
 
 
 def _plain(env, n_episodes: int) -> int:
-    config = SarsaConfig()
-    basis = FourierBasis.from_config(env.n_features_in, config.fourier)
-    weights = np.zeros((env.n_actions, basis.n_features))
-    _, steps, _, _ = sarsa_lambda_plain(env, basis, weights, config.alpha, config, n_episodes, make_rng(0, "sarsa", env.name))
+    agent = SarsaLambda(SarsaConfig())
+    agent._setup(env)
+    _, steps = sarsa_plain(agent, env, n_episodes, make_rng(0, "sarsa", env.name))
     return int(steps.sum())
 
 

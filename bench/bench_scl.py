@@ -1,7 +1,7 @@
 """SCL (skill chaining), 30 seeds: ``classic``, Combat game1 and game5.
 
 The fast run is the numba kernel over every seed (one generator per seed, as the pipeline runs
-them); the plain run is :func:`datlan.agents.scl.scl_plain`, the per-step numpy reference of the
+them); the plain run is :func:`datlan.agents.reference.scl_plain`, the per-step numpy reference of the
 same learner, on the first seed's first episodes (rates are steps per second of each).
 
 game1 runs the paper's 1000 episodes per seed, and its note gives what the run learned beside
@@ -18,7 +18,8 @@ import numpy as np
 
 from bench.harness import BenchResult, timed, world
 from datlan.agents import SarsaLambda
-from datlan.agents.scl import TRAINED, SclConfig, SkillChaining, scl_plain
+from datlan.agents.reference import scl_plain
+from datlan.agents.scl import TRAINED, SclConfig, SkillChaining
 from datlan.metrics.learning import interactions_to_convergence
 from datlan.rng import make_rng
 

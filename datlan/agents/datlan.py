@@ -61,6 +61,7 @@ from datlan.agents.runner import (
     PhaseRngs,
     Trajectory,
     Transitions,
+    evaluate,
     explore,
     learning_rng,
 )
@@ -606,8 +607,8 @@ class DatlanAgent:
         return trajectory
 
     def evaluate(self, env: World, rng: np.random.Generator) -> Evaluation:
-        """Greedy episodes from every ``env.eval_starts`` row, noise off."""
-        return Evaluation.from_trajectories([self.rollout(env, s, rng) for s in env.eval_starts])
+        """Greedy episodes from every ``env.eval_starts`` row, noise off (:func:`~datlan.agents.runner.evaluate`)."""
+        return evaluate(lambda start, r: self.rollout(env, start, r), env, rng)
 
     def arrays(self) -> dict[str, np.ndarray]:
         """Every learned array by name (top level, options, lookup, transfer), for saving."""

@@ -49,6 +49,7 @@ from datlan.agents.runner import (
     PhaseRngs,
     Trajectory,
     Transitions,
+    evaluate,
     explore,
     learning_rng,
 )
@@ -320,8 +321,8 @@ class GSL:
         return trajectory
 
     def evaluate(self, env: World, rng: np.random.Generator) -> Evaluation:
-        """Greedy episodes from every ``env.eval_starts`` row, noise off."""
-        return Evaluation.from_trajectories([self.rollout(env, s, rng) for s in env.eval_starts])
+        """Greedy episodes from every ``env.eval_starts`` row, noise off (:func:`~datlan.agents.runner.evaluate`)."""
+        return evaluate(lambda start, r: self.rollout(env, start, r), env, rng)
 
     def q_values(self, env: World, states: np.ndarray) -> np.ndarray:
         """Top-level ``Q(s, a)`` of the primitive actions for states (N, d): (N, A)."""
