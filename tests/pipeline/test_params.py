@@ -57,7 +57,10 @@ def test_the_mirror_holds_conf_files_values_and_what_the_profile_sets():
     default, smoke = params.mirror("default"), params.mirror("smoke")
     knn = yaml.safe_load((CONF_DIR / "knn/default.yaml").read_text())
     assert default["knn"] == knn == smoke["knn"]  # no profile touches knn
-    assert default["agents"]["gsl"] == yaml.safe_load((CONF_DIR / "agent/gsl.yaml").read_text())
+    gsl = yaml.safe_load((CONF_DIR / "agent/gsl.yaml").read_text())
+    assert gsl.pop("defaults") == [{"engine@engine": "option"}, "_self_"]  # the engine block is composed
+    gsl["engine"] = yaml.safe_load((CONF_DIR / "agent/engine/option.yaml").read_text())
+    assert default["agents"]["gsl"] == gsl
     smoke_profile = yaml.safe_load((CONF_DIR / "profile/smoke.yaml").read_text())
     assert smoke["dann"]["n_steps"] == smoke_profile["dann"]["n_steps"] != default["dann"]["n_steps"]
     assert smoke["metrics"]["final_window"] == smoke_profile["metrics"]["final_window"]
