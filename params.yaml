@@ -17,6 +17,17 @@ agents:
     basis: auto
     max_full_features: 5000
   gsl:
+    engine:
+      gamma: 0.99
+      lam: 0.9
+      epsilon: 0.05
+      alpha: 1.0
+      option_alpha: 1.0
+      option_gamma: 0.95
+      subgoal_bonus: 100.0
+      max_option_steps: 50
+      interrupt: true
+      replay_passes: 5
     name: gsl
     n_random_episodes: 10
     order: 5
@@ -31,17 +42,6 @@ agents:
       resolution: 0.5
       min_region_size: 8
       n_nearest: 5
-    engine:
-      gamma: 0.99
-      lam: 0.9
-      epsilon: 0.05
-      alpha: 1.0
-      option_alpha: 1.0
-      option_gamma: 0.95
-      subgoal_bonus: 100.0
-      max_option_steps: 50
-      interrupt: true
-      replay_passes: 5
   scl:
     name: scl
     alpha: 1.0
@@ -68,6 +68,17 @@ agents:
       max_iter: 50
       tol: 1.0e-10
   datlan_mf:
+    engine:
+      gamma: 0.99
+      lam: 0.9
+      epsilon: 0.05
+      alpha: 1.0
+      option_alpha: 1.0
+      option_gamma: 0.95
+      subgoal_bonus: 100.0
+      max_option_steps: 50
+      interrupt: true
+      replay_passes: 5
     name: datlan_mf
     n_random_episodes: 10
     gestation_episodes: 10
@@ -88,6 +99,7 @@ agents:
       include_q: false
       noise: true
       gamma: 0.99
+  datlan_tf:
     engine:
       gamma: 0.99
       lam: 0.9
@@ -99,7 +111,6 @@ agents:
       max_option_steps: 50
       interrupt: true
       replay_passes: 5
-  datlan_tf:
     name: datlan_tf
     n_random_episodes: 10
     gestation_episodes: 10
@@ -120,17 +131,6 @@ agents:
       include_q: false
       noise: true
       gamma: 0.99
-    engine:
-      gamma: 0.99
-      lam: 0.9
-      epsilon: 0.05
-      alpha: 1.0
-      option_alpha: 1.0
-      option_gamma: 0.95
-      subgoal_bonus: 100.0
-      max_option_steps: 50
-      interrupt: true
-      replay_passes: 5
 dann:
   common_width: 32
   feature_widths:

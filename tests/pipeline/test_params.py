@@ -48,9 +48,15 @@ def _edit(path: Path, key: str, old: str, new: str) -> None:
 # -- the mirror ---------------------------------------------------------------------------------
 
 
-def test_the_committed_params_yaml_is_the_mirror_of_conf_for_its_profile():
+def test_the_committed_params_yaml_is_the_mirror_of_conf_for_its_profile(tmp_path):
     profile = current_profile(ROOT / "params.yaml")
     assert params.check(profile, ROOT / "params.yaml") == [], "run `python -m stages.params --write`"
+    # and it is the generated text itself (key order included), so that `make repro`, which
+    # regenerates it, leaves the git tree clean
+    copy = tmp_path / "params.yaml"
+    copy.write_text((ROOT / "params.yaml").read_text(encoding="utf-8"), encoding="utf-8")
+    changed, kept = params.write(profile, copy)
+    assert (changed, kept) == (False, {}), "run `python -m stages.params --write` and commit params.yaml"
 
 
 def test_the_mirror_holds_conf_files_values_and_what_the_profile_sets():
