@@ -110,7 +110,8 @@ def test_trajectory_columns_are_the_steps_as_columns(rng):
         states, actions, rewards = rng.normal(size=(n + 1, 2)), rng.integers(0, 4, size=n), rng.normal(size=n)
         steps = trajectory_steps(states, actions, rewards, terminated)
         columns = trajectory_columns(states, actions, rewards, terminated)
-        assert set(columns) == set(steps[0]) if steps else all(len(c) == 0 for c in columns.values())
+        assert set(columns) == {"t", "state", "action", "reward", "next_state", "return_so_far", "done"}
+        assert all(set(step) == set(columns) for step in steps)
         for key, column in columns.items():
             assert len(column) == n
             for t, step in enumerate(steps):
