@@ -18,7 +18,7 @@ initial_border: exit      # docs/diagnosis_transfer.md: the maximum over the sta
 regression: true          # paper Algorithm 1 (a): regress the options onto the mapped source values; false is the ablation that starts them at zero
 observed_pairs_only: true # ours, GSL's rule: only options i -> j whose crossing the target exploration saw
 fitness:
-  kind: matching
+  kind: matching          # paper section 4.3 / docs/transfer.md, "Fitness": `trajectory` is DATL_AN-TF; `none` is the ablation that admits every skill
   theta: 0.5              # docs/method.md, DATL_AN: admissible when fitness >= 0.5
 samples:
   include_q: false        # docs/method.md, DATL_AN: target Q-values do not exist before target learning; true is the ablation

@@ -70,7 +70,7 @@ from datlan.features.fourier import FourierBasis
 from datlan.skills.nearest import nearest_vote_many
 from datlan.transfer.algorithm1 import regress_option_weights, regression_targets
 from datlan.transfer.dann_config import DannConfig
-from datlan.transfer.fitness import FitnessConfig, admissible, matching_fitness, trajectory_fitness
+from datlan.transfer.fitness import FitnessConfig, admissible, admit_all, matching_fitness, trajectory_fitness
 from datlan.transfer.gestation import border_initial_values, border_mask, exit_mask
 from datlan.transfer.knn import KnnConfig, keep_mask
 from datlan.transfer.mapping import InterTaskMapping, inter_task_mapping
@@ -341,7 +341,7 @@ class TransferResult:
     mapping : InterTaskMapping
         Over the kept samples.
     fitness : (R,) float64
-        Fitness of every source skill.
+        Fitness of every source skill (NaN with fitness kind ``none``: no score computed).
     admissible : (R,) bool
     source_option : (O,) int64
         Source option each target option came from.
@@ -389,13 +389,14 @@ class DatlanAgent:
     Parameters
     ----------
     config : DatlanConfig
-        ``fitness.kind`` ``matching`` is DATL_AN-MF, ``trajectory`` DATL_AN-TF.
+        ``fitness.kind`` ``matching`` is DATL_AN-MF, ``trajectory`` DATL_AN-TF, ``none`` the
+        ablation that admits every skill (DATL_AN-MF's ablation: named ``datlan_mf`` by default).
     source : SourceKnowledge
     dann : DannConfig
     knn : KnnConfig
         Used only when ``transfer`` is not given.
     name : str
-        Agent name in the records (``datlan_mf`` or ``datlan_tf``).
+        Agent name in the records (``datlan_mf`` or ``datlan_tf``; by default from ``fitness.kind``).
     transfer : TransferInputs, optional
         The DANN's and the KNN filter's results for this agent's seed, made beforehand (the
         pipeline's train_dann and filter_knn); by default the agent computes them.
@@ -421,7 +422,7 @@ class DatlanAgent:
         self.source = source
         self.dann = dann
         self.knn = knn
-        self.name = name or ("datlan_mf" if config.fitness.kind == "matching" else "datlan_tf")
+        self.name = name or ("datlan_tf" if config.fitness.kind == "trajectory" else "datlan_mf")
         self.transfer = transfer
 
     # -- the transfer (episodes 1-10 and what follows them) ---------------------------------
@@ -448,13 +449,16 @@ class DatlanAgent:
         skills = np.arange(src.n_regions)
         present = np.isin(skills, src.labels)
         fitness = np.zeros(src.n_regions)
-        if cfg.fitness.kind == "matching":
-            fitness[present] = matching_fitness(src.labels, labels[kept], skills[present])
+        if cfg.fitness.kind == "none":  # the ablation: no score (NaN), every skill admissible
+            fitness, is_admissible = admit_all(src.n_regions)
         else:
-            edges = np.argwhere(src.region_adjacency > 0)
-            fitness = trajectory_fitness(self.engine_.regions(tr.state), self.engine_.regions(tr.next_state),
-                                         edges, skills)
-        is_admissible = admissible(fitness, cfg.fitness.theta)
+            if cfg.fitness.kind == "matching":
+                fitness[present] = matching_fitness(src.labels, labels[kept], skills[present])
+            else:
+                edges = np.argwhere(src.region_adjacency > 0)
+                fitness = trajectory_fitness(self.engine_.regions(tr.state), self.engine_.regions(tr.next_state),
+                                             edges, skills)
+            is_admissible = admissible(fitness, cfg.fitness.theta)
         target_regions = np.unique(self.lookup_.node_labels)
         usable = (is_admissible[src.option_source] & np.isin(src.option_target, target_regions)
                   & np.isin(src.option_source, target_regions))

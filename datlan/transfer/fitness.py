@@ -9,6 +9,9 @@
   the fraction for which (i, j) is an edge of the source region graph. A skill whose region is
   never left in the target exploration has no evidence and gets fitness 0.
 - A skill is admissible when its fitness is ``>= theta`` (docs/method.md, DATL_AN: 0.5).
+- Kind ``none`` is the ablation with the fitness off: no score is computed and every source
+  skill is admissible (:func:`admit_all`); the options still need their target regions and,
+  with ``observed_pairs_only``, an observed crossing (docs/transfer.md, "Fitness").
 
 Shapes: ``N_S``/``N_T`` labelled samples, ``M`` transitions, ``K`` skills, ``E`` source edges.
 """
@@ -19,9 +22,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["FitnessConfig", "matching_fitness", "trajectory_fitness", "admissible"]
+__all__ = ["FitnessConfig", "matching_fitness", "trajectory_fitness", "admissible", "admit_all"]
 
-_KINDS = ("matching", "trajectory")
+_KINDS = ("matching", "trajectory", "none")
 
 
 @dataclass(frozen=True)
@@ -31,9 +34,10 @@ class FitnessConfig:
     Attributes
     ----------
     kind : str
-        ``matching`` (DATL_AN-MF) or ``trajectory`` (DATL_AN-TF).
+        ``matching`` (DATL_AN-MF), ``trajectory`` (DATL_AN-TF) or ``none`` (the ablation:
+        fitness off, every skill admissible).
     theta : float
-        Admissibility threshold (docs/method.md, DATL_AN: 0.5).
+        Admissibility threshold (docs/method.md, DATL_AN: 0.5); unused with ``none``.
     """
 
     kind: str = "matching"
@@ -119,3 +123,18 @@ def trajectory_fitness(region_from, region_to, source_edges, skill_ids) -> np.nd
 def admissible(fitness, theta: float) -> np.ndarray:
     """Skills whose fitness reaches ``theta``: bool array (K,)."""
     return np.asarray(fitness) >= theta
+
+
+def admit_all(n_skills: int) -> tuple[np.ndarray, np.ndarray]:
+    """Fitness kind ``none``: ``(fitness, admissible)`` of ``n_skills`` skills with no score.
+
+    The fitness is NaN (no score was computed: a NaN reaches no ``theta``, so it cannot be
+    mistaken for a matching ratio of 1), and every skill is admissible.
+
+    >>> fitness, ok = admit_all(3)
+    >>> bool(np.isnan(fitness).all()), ok.tolist()
+    (True, [True, True, True])
+    """
+    if n_skills < 0:
+        raise ValueError(f"n_skills must be >= 0, got {n_skills}")
+    return np.full(n_skills, np.nan), np.ones(n_skills, dtype=bool)

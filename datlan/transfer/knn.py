@@ -4,7 +4,8 @@ After the DANN assigns a skill id to every target sample, a sample whose k neare
 neighbours in the shared feature space do not agree with its own id is dropped: it is noisy
 or lies on a region border, and transferring through it would be negative transfer. The rule
 is ``majority`` (more than half of the k neighbours share the id; docs/method.md, DATL_AN default, k = 5) or
-``unanimity`` (all k do).
+``unanimity`` (all k do). ``none`` is the ablation that turns the filter off: every target
+sample is kept and no neighbour is searched (docs/transfer.md, "KNN filter").
 
 The neighbour search is exact. ``scipy.spatial.cKDTree`` proposes ``k + extra`` candidates
 per query; their squared distances are recomputed in one fixed order (the features summed
@@ -33,7 +34,7 @@ import numpy as np
 __all__ = ["KnnConfig", "nearest_neighbours", "nearest_neighbours_plain", "squared_distances", "neighbour_agreement",
            "knn_filter", "keep_mask"]
 
-_RULES = ("majority", "unanimity")
+_RULES = ("majority", "unanimity", "none")
 
 
 @dataclass(frozen=True)
@@ -45,7 +46,7 @@ class KnnConfig:
     k : int
         Neighbours consulted (docs/method.md, DATL_AN: 5).
     rule : str
-        ``majority`` or ``unanimity``.
+        ``majority``, ``unanimity`` or ``none`` (the ablation: the filter off, every sample kept).
     extra : int
         Candidates asked of the tree beyond ``k`` (speed only, see the module docstring).
     leafsize : int
@@ -212,7 +213,7 @@ def knn_filter(features, labels, config: KnnConfig = KnnConfig()) -> np.ndarray:
     -------
     keep : bool array (N,)
         True where more than ``k / 2`` (majority) or all ``k`` (unanimity) of the sample's k
-        nearest other target samples carry its label.
+        nearest other target samples carry its label; everywhere with rule ``none``.
 
     Examples
     --------
@@ -224,6 +225,8 @@ def knn_filter(features, labels, config: KnnConfig = KnnConfig()) -> np.ndarray:
     labels = np.asarray(labels)
     if labels.shape != (features.shape[0],):
         raise ValueError(f"labels must have shape ({features.shape[0]},), got {labels.shape}")
+    if config.rule == "none":  # the ablation: the filter off
+        return np.ones(features.shape[0], dtype=bool)
     index, _ = nearest_neighbours(features, features, config.k, exclude_self=True, extra=config.extra,
                                   leafsize=config.leafsize)
     agree = neighbour_agreement(index, labels)
@@ -238,7 +241,7 @@ def keep_mask(features, labels, config: KnnConfig = KnnConfig()) -> np.ndarray:
 
     With ``k`` or fewer samples no sample has ``k`` neighbours: all are kept. When no sample
     survives, all are kept too: the target regions are built on the kept samples, and none
-    would leave the target without regions.
+    would leave the target without regions. Rule ``none`` (the ablation) keeps all.
 
     Parameters
     ----------

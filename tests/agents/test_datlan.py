@@ -1,5 +1,6 @@
 """DATL_AN-MF / -TF target agents: the whole transfer on classic, gestation, records, determinism;
-the phases (explore, target_samples, DANN and filter, learn_from) and their generators."""
+the phases (explore, target_samples, DANN and filter, learn_from) and their generators; the ablation
+switches (KNN rule none and unanimity, fitness none, regression off, gestation 0, include_q)."""
 
 import sys
 from pathlib import Path
@@ -24,7 +25,9 @@ from datlan.agents.gsl import GSL  # noqa: E402
 from datlan.agents.runner import PhaseRngs, explore, run_seeds  # noqa: E402
 from datlan.rng import make_rng  # noqa: E402
 from datlan.transfer.dann import DANN, DannConfig  # noqa: E402
-from datlan.transfer.samples import query_samples, unique_states  # noqa: E402
+from datlan.transfer.knn import KnnConfig  # noqa: E402
+from datlan.transfer.mapping import inter_task_mapping  # noqa: E402
+from datlan.transfer.samples import monte_carlo_q, query_samples, unique_states  # noqa: E402
 from datlan.transfer.fitness import FitnessConfig  # noqa: E402
 from datlan.transfer.gestation import border_mask  # noqa: E402
 
@@ -275,3 +278,174 @@ def test_conf_matches_the_dataclass_and_shares_gsl_engine():
         DatlanConfig(initial_value="max")
     with pytest.raises(ValueError, match="initial_border"):
         DatlanConfig(initial_border="all")
+
+
+# -- the ablation switches of issue 14: each changes what it should and nothing else ---------------
+# The runs of a switch and of the default share the explore, samples and DANN phases (one seed's
+# artifacts, as the pipeline's stages make them), so what differs is the switch's doing alone.
+
+@pytest.fixture(scope="module")
+def classic_phases(classic_source):
+    """One seed's transitions, target samples, DANN (saved and reloaded) and default transfer inputs."""
+    world, _, source = classic_source
+    config = make_agent(source).config
+    rngs = PhaseRngs.of(11, "datlan_mf", world.name)
+    transitions = explore(world, config.n_random_episodes, rngs.explore)
+    target = target_samples(world, transitions, config, rngs.samples)
+    dann_seed = draw_dann_seed(rngs.dann)
+    dann = DANN(DANN_CONFIG).fit(source.samples.x, source.labels, target.x, seed=dann_seed)
+    dann = DANN.from_state(dann.state_dict(), dann.config_dict())
+    return transitions, target, dann, dann_seed, transfer_inputs(dann, dann_seed, source, target)
+
+
+def _started(world, source, phases, inputs=None, **changes):
+    """An agent of make_agent's config with ``changes`` after its start (the random episodes, the
+    transfer, Algorithm 1 and the replay): learn_from with n_random_episodes episodes."""
+    transitions, target, _, _, default_inputs = phases
+    base = make_agent(source).config
+    nested = {k: v for k, v in changes.items() if k in ("fitness", "samples")}
+    config = DatlanConfig.from_dict({**base.__dict__, **changes,
+                                     **{k: {**getattr(base, k).__dict__, **v} for k, v in nested.items()}})
+    agent = DatlanAgent(config, source, DANN_CONFIG, name="datlan_mf")
+    agent.learn_from(world, transitions, target, inputs or default_inputs, config.n_random_episodes,
+                     make_rng(11, "datlan_mf", world.name, "learn"))
+    return agent
+
+
+def _assert_same_arrays(a, b, keys):
+    arrays_a, arrays_b = a.arrays(), b.arrays()
+    for key in keys:
+        assert arrays_a[key].tobytes() == arrays_b[key].tobytes(), key
+
+
+LOOKUP_AND_TRANSFER = ("lookup.table", "lookup.nodes", "lookup.node_labels", "lookup.low", "lookup.high",
+                       "transfer.target_labels", "transfer.kept", "transfer.source_index", "transfer.action_map")
+
+
+def _rule_options(agent, source, transitions, observed_only=True):
+    """The source options the transfer's rules allow, fitness aside, recomputed by hand: both
+    regions exist in the target and (observed_pairs_only) the exploration crossed i -> j."""
+    regions = set(np.unique(agent.lookup_.node_labels).tolist())
+    start, end = agent.engine_.regions(transitions.state), agent.engine_.regions(transitions.next_state)
+    crossed = {(int(i), int(j)) for i, j in zip(start, end) if i != j}
+    return np.array([o for o, (i, j) in enumerate(zip(source.option_source, source.option_target))
+                     if i in regions and j in regions and (not observed_only or (int(i), int(j)) in crossed)])
+
+
+def test_knn_rule_none_keeps_every_target_sample_and_maps_them_all(classic_source, classic_phases):
+    world, _, source = classic_source
+    transitions, target, dann, dann_seed, inputs = classic_phases
+    off = transfer_inputs(dann, dann_seed, source, target, KnnConfig(rule="none"))
+    assert not inputs.kept.all() and off.kept.all()  # the default filter drops some on this seed
+    assert off.target_labels.tobytes() == inputs.target_labels.tobytes() and off.dann_seed == inputs.dann_seed
+    # the mapping is the same rule run on every sample: each sample's nearest source sample is
+    # the one it had when kept (the action map standardises over the kept samples, so may move)
+    z_target = dann.embed(target.x, "target")
+    by_hand = inter_task_mapping(z_target, dann.embed(source.samples.x, "source"), target.effects,
+                                 source.samples.effects, inputs.target_labels, source.labels)
+    for name in ("source_index", "sq_distance", "action_map"):
+        assert getattr(off.mapping, name).tobytes() == getattr(by_hand, name).tobytes(), name
+    assert off.mapping.source_index[inputs.kept].tobytes() == inputs.mapping.source_index.tobytes()
+    agent, default = _started(world, source, classic_phases, off), _started(world, source, classic_phases)
+    assert len(agent.lookup_.nodes) == len(target) and len(default.lookup_.nodes) == inputs.kept.sum()
+    assert agent.lookup_.node_labels.tobytes() == inputs.target_labels.tobytes()
+
+
+def test_unanimity_keeps_a_subset_of_the_majority_survivors(classic_source, classic_phases):
+    _, _, source = classic_source
+    _, target, dann, dann_seed, inputs = classic_phases
+    strict = transfer_inputs(dann, dann_seed, source, target, KnnConfig(rule="unanimity"))
+    assert not (strict.kept & ~inputs.kept).any() and strict.kept.sum() < inputs.kept.sum()
+    assert strict.target_labels.tobytes() == inputs.target_labels.tobytes()
+
+
+def test_fitness_none_admits_every_skill_and_the_options_follow_the_same_rules(classic_source, classic_phases):
+    world, _, source = classic_source
+    transitions = classic_phases[0]
+    matching = _started(world, source, classic_phases)
+    fitness = matching.transfer_.fitness
+    theta = float(np.median(fitness))  # a threshold the matching fitness fails for some skills
+    strict = _started(world, source, classic_phases, fitness={"theta": theta})
+    off = _started(world, source, classic_phases, fitness={"kind": "none", "theta": theta})
+    assert DatlanAgent(off.config, source).name == "datlan_mf"  # MF's ablation, named as MF
+    t = off.transfer_
+    assert np.isnan(t.fitness).all() and t.fitness.shape == (source.n_regions,) and t.admissible.all()
+    assert not strict.transfer_.admissible.all()
+    # the options: every one the rules allow, which with a fitness are cut to the admitted skills
+    allowed = _rule_options(off, source, transitions)
+    assert t.source_option.tolist() == allowed.tolist()
+    refused = ~strict.transfer_.admissible[source.option_source[allowed]]
+    assert refused.any() and strict.transfer_.source_option.tolist() == allowed[~refused].tolist()
+    assert strict.transfer_.fitness.tobytes() == fitness.tobytes()  # theta moves admission only
+    # everything before the fitness is the same, and a shared option starts from the same weights
+    _assert_same_arrays(off, strict, LOOKUP_AND_TRANSFER)
+    shared = np.isin(allowed, strict.transfer_.source_option)
+    assert off.options_.weights[shared].tobytes() == strict.options_.weights.tobytes()
+    # without observed_pairs_only every option whose two regions exist in the target is kept
+    every = _started(world, source, classic_phases, fitness={"kind": "none"}, observed_pairs_only=False)
+    assert every.transfer_.source_option.tolist() == _rule_options(every, source, transitions, False).tolist()
+    assert len(every.transfer_.source_option) > len(allowed)
+
+
+def test_regression_off_starts_the_replay_from_zero_and_changes_nothing_else(classic_source, classic_phases,
+                                                                                monkeypatch):
+    world, _, source = classic_source
+    entering = []
+    replay = datlan_module.Engine.replay
+
+    def recording_replay(self, options, transitions, passes=None):
+        entering.append(options.weights.copy())  # the weights the replay starts from
+        return replay(self, options, transitions, passes)
+
+    monkeypatch.setattr(datlan_module.Engine, "replay", recording_replay)
+    on = _started(world, source, classic_phases)
+    off = _started(world, source, classic_phases, regression=False)
+    assert len(entering) == 2 and entering[0].shape == entering[1].shape
+    assert not (entering[0] == 0).all() and (entering[1] == 0).all()
+    assert not np.allclose(on.options_.weights, off.options_.weights)
+    _assert_same_arrays(on, off, LOOKUP_AND_TRANSFER + ("transfer.fitness", "transfer.admissible",
+                                                        "transfer.source_option", "options.source",
+                                                        "options.target", "options.selectable_from"))
+
+
+def test_gestation_zero_makes_the_options_selectable_after_the_random_episodes(classic_source, classic_phases):
+    world, _, source = classic_source
+    agents = {g: _started(world, source, classic_phases, gestation_episodes=g) for g in (0, GESTATION)}
+    now, later = agents[0], agents[GESTATION]
+    assert (now.options_.selectable_from == 10).all() and (later.options_.selectable_from == 10 + GESTATION).all()
+    # no gestation: the initial values are set at the start (the border maxima of the options' Q);
+    # with gestation they wait for its end
+    assert np.isfinite(now.options_.initial_value).any() and np.isnan(later.options_.initial_value).all()
+    top = _started(world, source, classic_phases, gestation_episodes=0, initial_value="top")
+    values = top.options_.initial_value  # the untrained top level's border maximum: 0, as every primitive's
+    assert (values[np.isfinite(values)] == 0).all() and np.isfinite(values).any()
+    _assert_same_arrays(now, later, LOOKUP_AND_TRANSFER + ("transfer.fitness", "transfer.admissible",
+                                                         "transfer.source_option", "options.weights"))
+    for agent in agents.values():
+        agent.learn(world, GESTATION, make_rng(12, "target"))
+    assert now.option_steps_[10:].sum() > 0 and later.option_steps_[10:].sum() == 0
+
+
+def test_include_q_adds_the_q_columns_and_changes_nothing_else_in_the_samples(classic_source, classic_phases):
+    world, gsl, source = classic_source
+    transitions = classic_phases[0]
+    config = make_agent(source).config
+    with_q = DatlanConfig.from_dict({**config.__dict__, "samples": {**config.samples.__dict__, "include_q": True}})
+    knowledge = SourceKnowledge.from_gsl(gsl, world, make_rng(0, "source_samples"), with_q.samples)
+    for plain, q_samples, q in (
+            (target_samples(world, transitions, config, make_rng(3, "samples")),
+             target_samples(world, transitions, with_q, make_rng(3, "samples")),
+             monte_carlo_q(transitions.episode, transitions.state, transitions.action, transitions.reward,
+                           unique_states(transitions.state), world.n_actions, config.samples.gamma)),
+            (source.samples, knowledge.samples, gsl.q_values(world, source.samples.states))):
+        assert plain.q is None and q_samples.q.tobytes() == np.asarray(q, dtype=np.float64).tobytes()
+        for name in ("states", "next_states", "rewards", "done"):
+            assert getattr(plain, name).tobytes() == getattr(q_samples, name).tobytes(), name
+        d, a = world.state_dim, world.n_actions
+        assert q_samples.x.shape == (len(plain), d + a * (d + 2))
+        per_action = q_samples.x[:, d:].reshape(len(plain), a, d + 2)
+        assert per_action[:, :, -1].tobytes() == q_samples.q.tobytes()
+        without = np.concatenate([q_samples.x[:, :d], per_action[:, :, :-1].reshape(len(plain), -1)], axis=1)
+        assert without.tobytes() == plain.x.tobytes()
+    for name in ("labels", "option_source", "option_target", "option_q", "region_adjacency"):
+        assert getattr(knowledge, name).tobytes() == getattr(source, name).tobytes(), name

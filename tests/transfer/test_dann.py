@@ -173,3 +173,38 @@ def test_a_diverging_training_names_the_learning_rate():
         DANN(DannConfig(n_steps=20, eval_every=10, mu_0=1e30)).fit(xs, ys, xt, seed=0)
     with pytest.raises(ValueError, match="mu_0 must be > 0 and at most 3.403e\\+38"):
         DannConfig(mu_0=1e308)
+
+
+def _source_side(model):
+    """The parameters the source samples pass through: the (tied) adapter, the feature extractor
+    and the skill predictor; and the domain classifier's, apart."""
+    params = dict(model.network_.named_parameters())
+    side = {k: v for k, v in params.items() if not k.startswith("domain_classifier")}
+    return side, {k: v for k, v in params.items() if k.startswith("domain_classifier")}
+
+
+def test_source_only_network_keeps_the_domain_loss_out_of_the_features():
+    # dann.adversarial=false (the ablation) trains the same network with the reversal at
+    # lambda = 0: the domain classifier still learns, but its loss reaches no layer below the
+    # reversal. So the features and the skill predictor are the ones the source samples alone
+    # make: another target set of the same size (the same batch draws) leaves them bit for bit
+    # as they are, and only the domain classifier moves. With the reversal on, they move.
+    xs, ys, xt = small_problem()
+    other = clusters(len(xt), np.random.default_rng(99), 70.0)[0]  # another target set, as many samples
+    cfg = DannConfig(n_steps=120, eval_every=40)
+    for adversarial in (False, True):
+        c = DannConfig(**{**cfg.__dict__, "adversarial": adversarial})
+        a, b = DANN(c).fit(xs, ys, xt, seed=4), DANN(c).fit(xs, ys, other, seed=4)
+        (side_a, dom_a), (side_b, dom_b) = _source_side(a), _source_side(b)
+        assert a.network_.tied and side_a.keys() == side_b.keys() and len(dom_a) > 0
+        assert not all(torch.equal(dom_a[k], dom_b[k]) for k in dom_a)  # the classifier saw the target
+        same_side = all(torch.equal(side_a[k], side_b[k]) for k in side_a)
+        same_embedding = np.array_equal(a.embed(xs, "source"), b.embed(xs, "source"))
+        assert same_side == same_embedding == (not adversarial), adversarial
+        if not adversarial:
+            assert a.selected_step_ == b.selected_step_
+            assert np.array_equal(a.predict(xs, "source"), b.predict(xs, "source"))
+            assert (a.history_["lam"] == 0).all()
+            assert np.array_equal(a.history_["label_loss"], b.history_["label_loss"])
+        else:
+            assert (a.history_["lam"] > 0).all()

@@ -1,9 +1,9 @@
-"""Matching- and trajectory-based fitness on hand-made counts."""
+"""Matching- and trajectory-based fitness on hand-made counts; kind none (the ablation: every skill admitted)."""
 
 import numpy as np
 import pytest
 
-from datlan.transfer.fitness import FitnessConfig, admissible, matching_fitness, trajectory_fitness
+from datlan.transfer.fitness import FitnessConfig, admissible, admit_all, matching_fitness, trajectory_fitness
 
 
 def test_matching_fitness_by_hand():
@@ -40,6 +40,20 @@ def test_config_checks():
         FitnessConfig(kind="reward")
     with pytest.raises(ValueError, match="theta"):
         FitnessConfig(theta=-1)
+    with pytest.raises(ValueError, match=r"\('matching', 'trajectory', 'none'\)"):
+        FitnessConfig(kind="off")
+
+
+def test_kind_none_scores_nothing_and_admits_every_skill():
+    assert FitnessConfig(kind="none").theta == 0.5
+    fitness, ok = admit_all(4)
+    assert fitness.shape == (4,) and np.isnan(fitness).all()
+    assert ok.dtype == np.bool_ and ok.tolist() == [True] * 4
+    # NaN reaches no threshold: a recorded fitness of kind none is never read as an admission
+    assert not admissible(fitness, 0.0).any()
+    assert admit_all(0)[1].shape == (0,)
+    with pytest.raises(ValueError, match="n_skills must be >= 0, got -1"):
+        admit_all(-1)
 
 
 def test_matching_and_trajectory_fitness_admit_different_skills():

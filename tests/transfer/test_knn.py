@@ -1,4 +1,5 @@
-"""KNN filter: hand-made sets, exact agreement with a plain sort for any candidate count, ties."""
+"""KNN filter: hand-made sets, exact agreement with a plain sort for any candidate count, ties; the rules
+(majority, unanimity, and none: the ablation that keeps every sample)."""
 
 import math
 
@@ -9,7 +10,7 @@ from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
 from datlan.transfer.knn import (KnnConfig, keep_mask, knn_filter, nearest_neighbours, nearest_neighbours_plain,
-                                 squared_distances)
+                                 neighbour_agreement, squared_distances)
 
 
 def two_lines():
@@ -126,3 +127,46 @@ def test_keep_mask_is_the_filter_with_its_two_edge_rules():
     assert not knn_filter(x[:4], alternating[:4], config).any()
     assert keep_mask(x[:4], alternating[:4], config).all()
     assert keep_mask(x[:3], labels[:3], config).all()  # k samples: nobody has k neighbours
+
+
+def test_rule_none_keeps_every_sample_and_searches_no_neighbour():
+    # The ablation: the filter off. Every sample is kept, even those the majority rule drops
+    # (points 2 and 8) and even when no sample has k neighbours (k = 10 of 10 points).
+    x, labels = two_lines()
+    assert not knn_filter(x, labels, KnnConfig(k=3)).all()
+    for k in (1, 3, 10):
+        config = KnnConfig(k=k, rule="none")
+        assert knn_filter(x, labels, config).tolist() == [True] * 10
+        assert keep_mask(x, labels, config).tolist() == [True] * 10
+    with pytest.raises(ValueError, match="labels must have shape"):  # the inputs are still checked
+        knn_filter(x, labels[:3], KnnConfig(rule="none"))
+    with pytest.raises(ValueError, match=r"\('majority', 'unanimity', 'none'\)"):
+        KnnConfig(rule="off")
+
+
+@settings(max_examples=25, deadline=None)
+@given(seed=st.integers(0, 2**16), n=st.integers(8, 60), k=st.integers(1, 7), n_labels=st.integers(1, 4))
+def test_unanimity_keeps_a_subset_of_what_majority_keeps(seed, n, k, n_labels):
+    # The rules share the neighbours and differ only in the count they ask for: majority keeps
+    # agreement > k/2, unanimity agreement == k, so unanimity's survivors are majority's.
+    rng = np.random.default_rng(seed)
+    x = rng.integers(0, 5, size=(n, 2)).astype(float)      # ties and duplicates
+    labels = (x[:, 0] >= 2).astype(int) if n_labels == 1 else rng.integers(0, n_labels, n)
+    k = min(k, n - 1)
+    majority = knn_filter(x, labels, KnnConfig(k=k, rule="majority"))
+    unanimity = knn_filter(x, labels, KnnConfig(k=k, rule="unanimity"))
+    assert not (unanimity & ~majority).any()
+    agree = neighbour_agreement(nearest_neighbours_plain(x, x, k, exclude_self=True)[0], labels)
+    assert majority.tolist() == (2 * agree > k).tolist() and unanimity.tolist() == (agree == k).tolist()
+    # keep_mask falls back to every sample only when a rule keeps none; otherwise it is the rule.
+    for rule, kept in (("majority", majority), ("unanimity", unanimity)):
+        mask = keep_mask(x, labels, KnnConfig(k=k, rule=rule))
+        assert mask.tolist() == (kept if kept.any() and n > k else np.ones(n, bool)).tolist()
+
+
+def test_unanimity_drops_what_majority_keeps_on_a_border():
+    # the hand-made lines: with k = 3 unanimity also drops the neighbours of points 2 and 8
+    x, labels = two_lines()
+    majority = knn_filter(x, labels, KnnConfig(k=3, rule="majority"))
+    unanimity = knn_filter(x, labels, KnnConfig(k=3, rule="unanimity"))
+    assert not (unanimity & ~majority).any() and unanimity.sum() < majority.sum()
