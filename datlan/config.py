@@ -230,7 +230,17 @@ class ScenarioConfig:
         The agents this scenario's tables and figures compare, a subset of
         :data:`AGENT_NAMES`.
     source, target : environment config
-        The source and target environments, composed from ``conf/env/``.
+        The source and target environments, composed from ``conf/env/``. ``source`` is the
+        first (for a single-source scenario, the only) source.
+    extra_sources : mapping of str to environment config
+        The further sources of a multi-source scenario (docs/transfer.md, "Several sources"),
+        by environment name, in the order their knowledge is pooled after ``source``; composed
+        from ``conf/env/`` by defaults such as ``/env@extra_sources.game3: game3``. Empty (the
+        paper's scenarios): one source.
+    pipeline : {"main", "beyond"}
+        ``main``: a scenario of the main DAG (dvc.yaml's ``items.scenarios``) and its report;
+        ``beyond``: run only by the beyond-the-paper pipeline (beyond/dvc.yaml), which the main
+        report leaves out.
     """
 
     name: str
@@ -238,6 +248,13 @@ class ScenarioConfig:
     agents: tuple[str, ...]
     source: EnvConfig
     target: EnvConfig
+    extra_sources: Mapping[str, EnvConfig] = dataclasses.field(default_factory=dict)
+    pipeline: Literal["main", "beyond"] = "main"
+
+    @property
+    def sources(self) -> tuple[Any, ...]:
+        """Every source environment config, ``source`` first, then ``extra_sources`` in order."""
+        return (self.source, *self.extra_sources.values())
 
     def __post_init__(self) -> None:
         unknown = [a for a in self.agents if a not in AGENT_NAMES]
@@ -245,10 +262,48 @@ class ScenarioConfig:
             raise ValueError(f"agents {unknown} are not defined; choose from {list(AGENT_NAMES)}")
         if not self.agents:
             raise ValueError(f"agents must name at least one of {list(AGENT_NAMES)}")
-        if self.source.world_set != self.target.world_set:
-            raise ValueError(f"a scenario's worlds must share one world set, so that both run the same seeds "
-                             f"(profile.max_seeds): source {self.source.name} is in {self.source.world_set!r}, "
-                             f"target {self.target.name} in {self.target.world_set!r}; give them one world_set")
+        every = [("source", self.source), *((f"extra_sources.{k}", v) for k, v in self.extra_sources.items())]
+        for where, src in every:
+            if src.world_set != self.target.world_set:
+                raise ValueError(f"a scenario's worlds must share one world set, so that both run the same seeds "
+                                 f"(profile.max_seeds): {where} {src.name} is in {src.world_set!r}, "
+                                 f"target {self.target.name} in {self.target.world_set!r}; give them one world_set")
+        if self.extra_sources:  # a multi-source scenario (docs/transfer.md, "Several sources")
+            self._check_sources()
+
+    def _check_sources(self) -> None:
+        for key, extra in self.extra_sources.items():
+            if key != extra.name:
+                raise ValueError(f"extra_sources.{key} holds environment {extra.name!r}; key each extra source by "
+                                 f"its own name (/env@extra_sources.{extra.name}: {extra.name})")
+        names = [s.name for s in self.sources]
+        if self.source.name in self.extra_sources:
+            raise ValueError(f"the sources of scenario {self.name} must be distinct, got {names} ({self.source.name} "
+                             "twice); name each source environment once")
+        if self.target.name in names:
+            raise ValueError(f"scenario {self.name}: target {self.target.name} is also one of its sources {names}; "
+                             "a multi-source scenario transfers into another environment")
+        shape = _world_shape(self.source)
+        for key, src in self.extra_sources.items():
+            if _world_shape(src) != shape:
+                raise ValueError(f"scenario {self.name}: extra_sources.{key} {src.name} has {_shape_text(src)}, the "
+                                 f"first source {self.source.name} {_shape_text(self.source)}; the pooled source "
+                                 "domain is one matrix of samples, so every source must have the same state "
+                                 "variables and actions (pool Four Room worlds of one agent kind, or combat games "
+                                 "with as many enemies)")
+
+
+def _world_shape(world: Any) -> tuple[int, int]:
+    """``(state dimension, action count)`` of a world config, from the world it builds."""
+    from datlan.envs import make_env
+
+    env = make_env(world)
+    return int(env.state_dim), int(env.n_actions)
+
+
+def _shape_text(world: Any) -> str:
+    d, a = _world_shape(world)
+    return f"{d} state variables and {a} actions"
 
 
 @dataclasses.dataclass(frozen=True)
@@ -403,6 +458,7 @@ class ExperimentConfig:
         if self.scenario is not None:
             check_name("scenario.name", self.scenario.name)
             worlds += [("scenario.source", self.scenario.source), ("scenario.target", self.scenario.target)]
+            worlds += [(f"scenario.extra_sources.{k}", v) for k, v in self.scenario.extra_sources.items()]
         for where, world in worlds:
             if world is None:
                 continue
@@ -708,6 +764,8 @@ def validate_experiment(data: Mapping[str, Any], reads: Collection[str] | None =
             scenario = dict(data["scenario"])
             for side in ("source", "target"):
                 scenario[side] = apply(scenario.get(side))
+            if isinstance(scenario.get("extra_sources"), Mapping):  # a multi-source scenario's further sources
+                scenario["extra_sources"] = {k: apply(v) for k, v in scenario["extra_sources"].items()}
             data["scenario"] = scenario
     return validate(ExperimentConfig, data)
 
@@ -733,6 +791,9 @@ def env_override_values(data: Mapping[str, Any]) -> dict[str, Any]:
     nodes = [("env", data.get("env"))]
     if isinstance(data.get("scenario"), Mapping):
         nodes += [(f"scenario.{side}", data["scenario"].get(side)) for side in ("source", "target")]
+        extra = data["scenario"].get("extra_sources")
+        if isinstance(extra, Mapping):
+            nodes += [(f"scenario.extra_sources.{k}", v) for k, v in extra.items()]
     out = {}
     for where, node in nodes:
         values = overrides.get(node.get("kind")) if isinstance(node, Mapping) else None

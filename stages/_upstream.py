@@ -25,7 +25,8 @@ if TYPE_CHECKING:
     from datlan.agents.runner import LearningCurve, LearningRecord
     from datlan.transfer.samples import Samples
 
-__all__ = ["read_transitions", "transitions_of", "read_skills", "read_knowledge", "read_target_samples",
+__all__ = ["read_transitions", "transitions_of", "read_skills", "read_knowledge", "read_source_knowledge",
+           "read_target_samples",
            "samples_arrays", "samples_from_arrays", "learn_record", "learn_gsl"]
 
 
@@ -66,6 +67,19 @@ def read_knowledge(stage: Stage, source_env: str, seed: int) -> "SourceKnowledge
 
     return SourceKnowledge.from_arrays(
         _arrays(stage, f"{stage.cfg.paths.source}/{source_env}/{seed_file('knowledge', seed)}", "learn_source"))
+
+
+def read_source_knowledge(stage: Stage, seed: int) -> "SourceKnowledge":
+    """The source knowledge of the scenario's seed ``seed``: learn_source's knowledge of its one
+    source, or, for a multi-source scenario (``scenario.extra_sources``), every source's pooled
+    into one source domain (:func:`datlan.agents.pooled.pool_knowledge`; docs/transfer.md,
+    "Several sources")."""
+    sources = stage.scenario.sources
+    if len(sources) == 1:  # the paper's scenarios: exactly the single-source path
+        return read_knowledge(stage, sources[0].name, seed)
+    from datlan.agents.pooled import pool_knowledge
+
+    return pool_knowledge([read_knowledge(stage, s.name, seed) for s in sources], [s.name for s in sources])
 
 
 def samples_arrays(samples: "Samples") -> dict[str, np.ndarray]:

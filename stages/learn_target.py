@@ -13,7 +13,8 @@ which trains its own DANN, gives the same result. The stage checks that filter_k
 train_dann's samples (one table's indices and skill ids against the other's).
 
 Reads
-    ``<paths.source>/<source env>/knowledge_seed_<seed>.safetensors``,
+    ``<paths.source>/<source env>/knowledge_seed_<seed>.safetensors`` (of every source of a
+    multi-source scenario, pooled: docs/transfer.md, "Several sources"),
     ``<paths.explore>/<target env>/transitions.parquet``,
     ``<paths.samples>/<scenario>/samples.parquet`` (the DANN seeds in its metadata) and
     ``target_samples_seed_<seed>.safetensors``,
@@ -38,7 +39,7 @@ from datlan.io import read_frame, read_metadata, save_model
 from datlan.transfer.mapping import InterTaskMapping
 from stages._common import KEPT, PREDICTIONS, SAMPLES, Stage, record_summary, seed_file, stage_main
 from stages._parallel import map_seeds
-from stages._upstream import learn_record, read_knowledge, read_target_samples, read_transitions, transitions_of
+from stages._upstream import learn_record, read_source_knowledge, read_target_samples, read_transitions, transitions_of
 
 __all__ = ["run", "main", "transfer_inputs", "learn_transfer"]
 
@@ -72,7 +73,7 @@ def learn_transfer(stage: Stage, run: tuple[str, int], env, transitions: pd.Data
     :func:`stages._parallel.map_seeds`)."""
     name, seed = run
     scenario = stage.scenario
-    knowledge = read_knowledge(stage, scenario.source.name, seed)
+    knowledge = read_source_knowledge(stage, seed)  # pooled over the sources of a multi-source scenario
     transfer = transfer_inputs(predictions, kept, seed, dann_seeds[str(seed)], scenario.name)
     agent = DatlanAgent(getattr(stage.cfg.agents, name), knowledge, name=name)
     curve = agent.learn_from(env, transitions_of(transitions, seed), read_target_samples(stage, scenario.name, seed),

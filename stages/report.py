@@ -2,7 +2,8 @@
 
     python -m stages.report
 
-Reads, for every scenario of conf/scenario/
+Reads, for every scenario of conf/scenario/ of the main DAG (``pipeline: main``; the beyond
+pipeline's scenarios are left out)
     ``<paths.metrics>/<scenario>/`` (metrics, curves, evaluations),
     ``<paths.skills>/<source env>/skill_ids.parquet`` (source regions),
     ``<paths.samples>/<scenario>/samples.parquet`` and ``<paths.dann>/<scenario>/predictions.parquet``
@@ -78,6 +79,8 @@ def run(stage: Stage) -> None:
     curves, metrics, method, accuracy = [], [], [], []
     for name in available("scenario"):
         scenario = stage.scenario_config(name)
+        if scenario.pipeline != "main":  # the beyond pipeline's scenarios (M1, ...) have their own report
+            continue
         scenario_stage = stage.for_scenario(scenario)  # its seeds: the scenario's world set may run fewer
         folder, producer = f"{stage.cfg.paths.metrics}/{name}", "compute_metrics"
         metrics.append(scenario_stage.read(read_frame, f"{folder}/{METRICS}", producer, schema="metrics"))

@@ -32,7 +32,9 @@ def _items(group: str) -> list[str]:
 
 @pytest.fixture(scope="module")
 def scenarios():
-    return {name: compose([f"scenario={name}"]).scenario for name in available("scenario")}
+    """The main DAG's scenarios (``pipeline: main``); beyond/dvc.yaml runs the others (M1, ...)."""
+    every = {name: compose([f"scenario={name}"]).scenario for name in available("scenario")}
+    return {name: s for name, s in every.items() if s.pipeline == "main"}
 
 
 def test_stages_are_the_phases_in_order():
