@@ -11,7 +11,7 @@ WORKERS ?=
 # `make verify VERIFY_VENV=.venv` reuses this venv in the clone instead of installing one.
 VERIFY_VENV ?=
 
-.PHONY: venv repro verify test bench clean-venv
+.PHONY: venv repro ablations verify test bench clean-venv
 
 venv: $(STAMP)
 
@@ -25,6 +25,12 @@ $(STAMP): requirements.lock pyproject.toml
 
 repro: $(STAMP)
 	PATH="$(abspath $(BIN)):$$PATH" $(BIN)/python -m stages.repro $(if $(PROFILE),--profile $(PROFILE)) $(if $(WORKERS),--workers $(WORKERS))
+
+# The beyond pipeline (beyond/dvc.yaml: the ablations and multi-source transfer; docs/ablations.md)
+# on the main DAG's outputs: run `make repro` first, or WITH_MAIN=1 lets dvc run the main stages too.
+WITH_MAIN ?=
+ablations: $(STAMP)
+	PATH="$(abspath $(BIN)):$$PATH" $(BIN)/python -m stages.ablations $(if $(PROFILE),--profile $(PROFILE)) $(if $(WORKERS),--workers $(WORKERS)) $(if $(WITH_MAIN),--with-main)
 
 # Clone HEAD into a temporary folder, `make repro` there, and check that the regenerated reports/
 # and dvc.lock are the committed ones, byte for byte (stages/verify.py).

@@ -350,8 +350,10 @@ class Stage:
         if expected is not None and target != expected:
             raise OutputError(f"stage {self.name} writes {expected}, not {target}")
         tmp = tmp_root(self.cfg.paths, self.repo)
+        keep = next((FOREIGN_ENTRIES.get(key, ()) for key in WHOLE_ROOTS if target == root_path(
+            getattr(self.cfg.paths, key), self.repo, key, self.cfg.paths.allow_outside_repo)), ())
         try:
-            with OutputSwap(target, tmp, self.name) as new:
+            with OutputSwap(target, tmp, self.name, keep=keep) as new:
                 yield new
         except OSError as err:
             if err.errno not in (errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EACCES, errno.EPERM):
@@ -381,6 +383,11 @@ QUIET_INTERRUPT = "DATLAN_QUIET_INTERRUPT"
 
 #: Roots that are one stage's output as a whole (the report); the others hold one folder per item.
 WHOLE_ROOTS = ("reports",)
+
+#: Folders inside a whole root that another stage writes, by root: the swap of the root carries
+#: each over unchanged instead of deleting it (``reports/beyond``, the beyond pipeline's report,
+#: docs/ablations.md). The stage that owns the root must not write them itself.
+FOREIGN_ENTRIES = {"reports": ("beyond",)}
 
 
 class OutputError(ConfigError):
@@ -534,10 +541,15 @@ class OutputSwap:
     steps), any other ``<key>.old`` and every ``<key>.new.*`` removed, and the hidden siblings
     ``.<name>.*.tmp`` that earlier versions of the stages left next to ``target`` removed. Only
     ``target`` and these names are ever removed.
+
+    ``keep``: names of folders inside ``target`` that another stage writes
+    (:data:`FOREIGN_ENTRIES`). Before the swap each one present is copied into the new folder,
+    under its own output's lock, so that a kill at any point leaves it in ``target`` (a move
+    would lose it to a kill between the move and the swap); the run must not write it itself.
     """
 
-    def __init__(self, target: Path, tmp: Path, stage: str = "stage"):
-        self.target, self.tmp, self.stage = target, tmp, stage
+    def __init__(self, target: Path, tmp: Path, stage: str = "stage", keep: tuple[str, ...] = ()):
+        self.target, self.tmp, self.stage, self.keep = target, tmp, stage, tuple(keep)
         self.key = _key(target)
         self.lock_path = tmp / f"{self.key}.lock"
         self.old = tmp / f"{self.key}.old"
@@ -596,6 +608,23 @@ class OutputSwap:
 
     def _swap(self) -> None:
         os.chmod(self.new, 0o755)
+        held = []
+        try:
+            for name in self.keep:  # another stage's folder inside target: carried over, locked
+                sub = self.target / name
+                if (self.new / name).exists():
+                    raise OutputError(f"stage {self.stage} wrote {sub}, which another stage writes "
+                                      f"(FOREIGN_ENTRIES in stages/_common.py); write it elsewhere")
+                if sub.is_dir() and not sub.is_symlink():
+                    lock = self.tmp / f"{_key(sub)}.lock"
+                    held.append((lock, _take_lock(self.tmp, lock, sub)))
+                    shutil.copytree(sub, self.new / name, symlinks=True)
+            self._replace()
+        finally:
+            for lock, fd in reversed(held):
+                _drop_lock(self.tmp, lock, fd)
+
+    def _replace(self) -> None:
         try:
             if self.target.exists():
                 if self.target.is_symlink() or not self.target.is_dir():

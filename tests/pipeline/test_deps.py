@@ -204,8 +204,8 @@ def test_dvc_status_flags_exactly_the_stages_that_import_an_edited_module(tmp_pa
     run("git", "init", "-q")
     run("git", "add", "-A")
     run("git", "commit", "-qm", "copy")
-    run(str(DVC_BIN), "commit", "--force", "--quiet")
-    assert json.loads(run(str(DVC_BIN), "status", "--json")) == {}
+    run(str(DVC_BIN), "commit", "--force", "--quiet", "dvc.yaml")  # the main DAG (beyond/dvc.yaml is another)
+    assert json.loads(run(str(DVC_BIN), "status", "--json", "dvc.yaml")) == {}
 
     edited = "datlan/metrics/learned.py"  # in a package only compute_metrics and report reach
     computed = deps.computed(copy)  # the copy's deps lists are the committed ones
@@ -216,4 +216,4 @@ def test_dvc_status_flags_exactly_the_stages_that_import_an_edited_module(tmp_pa
     with open(copy / edited, "a") as f:
         f.write("# an edit that changes no behaviour\n")
     assert ast.parse((copy / edited).read_text())
-    assert set(json.loads(run(str(DVC_BIN), "status", "--json"))) == expected
+    assert set(json.loads(run(str(DVC_BIN), "status", "--json", "dvc.yaml"))) == expected

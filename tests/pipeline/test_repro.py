@@ -116,7 +116,8 @@ def test_the_large_set_runs_the_seeds_its_cap_allows(repo):
 def test_second_repro_has_nothing_to_do(repo):
     done = _run([sys.executable, "-m", "dvc", "repro"], repo)
     assert "Running stage" not in done.stdout
-    assert "up to date" in _run([sys.executable, "-m", "dvc", "status"], repo).stdout
+    assert not (repo / "data" / "beyond").exists()  # plain dvc repro runs ./dvc.yaml, never beyond/dvc.yaml
+    assert "up to date" in _run([sys.executable, "-m", "dvc", "status", "dvc.yaml"], repo).stdout
 
 
 def test_stage_rerun_is_byte_identical(repo):
@@ -128,7 +129,7 @@ def test_stage_rerun_is_byte_identical(repo):
         before = _digests(repo / folder)
         _run([sys.executable, "-m", *command, "profile=smoke"], repo)
         assert _digests(repo / folder) == before, folder
-    assert "up to date" in _run([sys.executable, "-m", "dvc", "status"], repo).stdout
+    assert "up to date" in _run([sys.executable, "-m", "dvc", "status", "dvc.yaml"], repo).stdout
 
 
 def test_two_scenario_multirun_writes_the_same_artifacts(repo):
@@ -139,4 +140,4 @@ def test_two_scenario_multirun_writes_the_same_artifacts(repo):
     sweeps = sorted((repo / "logs" / "multirun" / "train_dann").iterdir())  # time-stamped: the last is this one
     jobs = sorted(p.name for p in sweeps[-1].iterdir() if p.is_dir())
     assert jobs == ["0_profile=smoke,scenario=S1", "1_profile=smoke,scenario=S5"]
-    assert "up to date" in _run([sys.executable, "-m", "dvc", "status"], repo).stdout
+    assert "up to date" in _run([sys.executable, "-m", "dvc", "status", "dvc.yaml"], repo).stdout

@@ -99,7 +99,9 @@ def _stage_modules() -> list[str]:
 
 
 def test_every_dvc_stage_is_a_stage_app():
-    assert len(_stage_modules()) == 10, _stage_modules()  # README, "The pipeline": nine phases, phase 7 in two stages
+    # README, "The pipeline": nine phases, phase 7 in two stages; beyond_report is beyond/dvc.yaml's (docs/ablations.md)
+    main_dag = [m for m in _stage_modules() if m != "beyond_report"]
+    assert len(main_dag) == 10 and "beyond_report" in _stage_modules(), _stage_modules()
 
 
 @pytest.mark.parametrize("module", _stage_modules())

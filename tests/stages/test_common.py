@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import logging
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -218,6 +219,73 @@ def test_swap_leaves_sibling_outputs_alone(tmp_path):
         (out / "f.txt").write_text("again")
     assert _tree(tmp_path / "data" / "explore") == {"env1/f.txt": b"again", "env2/f.txt": b"env2",
                                                     "keep.txt": b"not an output"}
+
+
+def _whole_root_with_beyond(tmp_path) -> tuple[Stage, Path]:
+    """A stage, and its reports root holding a previous report and another stage's reports/beyond."""
+    stage = _stage(tmp_path)
+    with stage.output("data/reports") as out:
+        (out / "README.md").write_text("old report")
+        (out / "tables").mkdir()
+        (out / "tables" / "t.csv").write_text("old")
+    with stage.output("data/reports/beyond") as out:  # <root>/<name>: the beyond report's own swap
+        (out / "README.md").write_text("beyond report")
+        (out / "tables").mkdir()
+        (out / "tables" / "b.csv").write_text("b")
+    return stage, tmp_path / "data" / "reports"
+
+
+def test_the_swap_of_a_whole_root_keeps_the_folder_another_stage_writes(tmp_path):
+    stage, root = _whole_root_with_beyond(tmp_path)
+    with stage.output("data/reports") as out:
+        (out / "README.md").write_text("new report")
+        (out / "metrics.json").write_text("{}")
+    assert _tree(root) == {"README.md": b"new report", "metrics.json": b"{}",
+                           "beyond/README.md": b"beyond report", "beyond/tables/b.csv": b"b"}
+    assert _clean(tmp_path / "data" / ".tmp")
+    with stage.output("data/reports") as out:  # without a reports/beyond, nothing is made up
+        (out / "README.md").write_text("x")
+    shutil.rmtree(root / "beyond")
+    with stage.output("data/reports") as out:
+        (out / "README.md").write_text("y")
+    assert _tree(root) == {"README.md": b"y"}
+
+
+def test_a_whole_root_stage_writing_the_foreign_folder_refuses_and_keeps_both(tmp_path):
+    stage, root = _whole_root_with_beyond(tmp_path)
+    before = _tree(root)
+    with pytest.raises(OutputError, match=r"wrote .*reports/beyond, which another stage writes"):
+        with stage.output("data/reports") as out:
+            (out / "beyond").mkdir()
+    assert _tree(root) == before and _clean(tmp_path / "data" / ".tmp")
+
+
+def test_the_whole_root_swap_waits_for_no_one_while_the_foreign_folder_is_written(tmp_path):
+    stage, root = _whole_root_with_beyond(tmp_path)
+    before = _tree(root)
+    with stage.output("data/reports/beyond") as beyond:  # the beyond report is mid-write
+        (beyond / "README.md").write_text("newer beyond")
+        with pytest.raises(OutputError, match=r"another run is writing .*reports/beyond"):
+            with stage.output("data/reports") as out:
+                (out / "README.md").write_text("new report")
+        assert _tree(root) == before
+    assert _tree(root)["beyond/README.md"] == b"newer beyond"
+
+
+def test_a_failed_whole_root_swap_keeps_the_foreign_folder(tmp_path, monkeypatch):
+    stage, root = _whole_root_with_beyond(tmp_path)
+    before = _tree(root)
+    real = os.replace
+
+    def fail(src, dst):  # the first rename of the swap (the root aside) fails, after the copy
+        raise OSError(5, "Input/output error")
+
+    monkeypatch.setattr(os, "replace", fail)
+    with pytest.raises(OSError):
+        with stage.output("data/reports") as out:
+            (out / "README.md").write_text("new report")
+    monkeypatch.setattr(os, "replace", real)
+    assert _tree(root) == before and _clean(tmp_path / "data" / ".tmp")
 
 
 # -- temporaries, crash recovery, locks, interrupts ----------------------------------------------
