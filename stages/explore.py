@@ -29,7 +29,7 @@ from datlan.io.mcap import McapWriter, topic
 from stages._common import TRAJECTORIES, TRANSITIONS, Stage, stage_main
 from stages._parallel import map_seeds
 
-__all__ = ["run", "main", "explore_seed", "transitions_table", "step_messages"]
+__all__ = ["run", "main", "explore_seed", "transitions_table", "step_columns"]
 
 
 def transitions_table(runs: list[Transitions]) -> dict[str, np.ndarray | list]:
@@ -46,20 +46,11 @@ def transitions_table(runs: list[Transitions]) -> dict[str, np.ndarray | list]:
     }
 
 
-def step_messages(run: Transitions):
-    """``exploration_step`` messages of one seed's run, one per transition in order (the
-    rows of ``exploration_transitions``)."""
-    for i in range(len(run)):
-        yield {
-            "seed": int(run.seed[i]),
-            "episode": int(run.episode[i]),
-            "t": int(run.t[i]),
-            "state": run.state[i],
-            "action": int(run.action[i]),
-            "reward": float(run.reward[i]),
-            "next_state": run.next_state[i],
-            "done": bool(run.done[i]),
-        }
+def step_columns(run: Transitions) -> dict[str, np.ndarray]:
+    """``exploration_step`` messages of one seed's run as columns, one row per transition in
+    order (the rows of ``exploration_transitions``), for :meth:`datlan.io.McapWriter.write_rows`."""
+    return {"seed": run.seed, "episode": run.episode, "t": run.t, "state": run.state, "action": run.action,
+            "reward": run.reward, "next_state": run.next_state, "done": run.done}
 
 
 def explore_seed(stage: Stage, seed: int, env) -> Transitions:
@@ -81,8 +72,7 @@ def run(stage: Stage) -> None:
         with McapWriter(out / TRAJECTORIES, metadata=metadata) as log:
             for transitions in (t for t in runs if len(t) and int(t.seed[0]) in replay):
                 channel = topic("explore", env.name, f"seed_{int(transitions.seed[0])}")
-                for message in step_messages(transitions):  # index: the step counted over the episodes
-                    log.write(channel, "exploration_step", message)
+                log.write_rows(channel, "exploration_step", step_columns(transitions))
 
 
 main = stage_main("explore", run, needs="env", reads=("agents.gsl",))

@@ -48,6 +48,7 @@ __all__ = [
     "kernel_features",
     "run_episodes_plain",
     "replay_options_plain",
+    "smdp_update_plain",
     "sarsa_plain",
     "scl_plain",
     "engine_rollout_plain",
@@ -93,6 +94,29 @@ def features(basis: FourierBasis, x: np.ndarray) -> np.ndarray:
 
 # ----------------------------------------------------------------------------------------
 # the option engine (GSL, DATL_AN, SARSA)
+
+
+def smdp_update_plain(w: np.ndarray, trace: np.ndarray, sigma: np.ndarray, alpha: float, first: int,
+                      phi0: np.ndarray, ret: float, discount: float, next_q: float, choice: int,
+                      phi: np.ndarray, done: bool, lam: float) -> float:
+    """Plain reference of the SMDP SARSA(lambda) update of a top level after one choice (the
+    engine's and SCL's): ``w`` and ``trace`` ``(C, F)`` change in place; returns the step size
+    after the Dabney-Barto bound.
+
+    ``first`` was chosen at features ``phi0``; the choice returned ``ret`` (the discounted sum of
+    its rewards) after ``discount`` (gamma to its duration); ``choice`` is the next choice at
+    ``phi`` with value ``next_q`` (unused when ``done``).
+    """
+    trace[first] += phi0
+    delta = ret + discount * next_q - dot(w[first], phi0)
+    bound = -scaled_dot(sigma, trace[first], phi0)
+    if not done:
+        bound += discount * scaled_dot(sigma, trace[choice], phi)
+    if bound < 0.0:
+        alpha = min(alpha, -1.0 / bound)
+    w += alpha * delta * sigma * trace
+    trace *= discount * lam
+    return alpha
 
 
 def _vote_plain(x: np.ndarray, lookup: RegionLookup) -> int:
@@ -228,19 +252,12 @@ def run_episodes_plain(engine: Engine, top: TopLevel, options: OptionSet, rng: n
                     q = rows_dot(w[avail], phi)
                     if q[avail == first][0] < q.max():
                         break
-            next_q = 0.0
+            next_q, choice = 0.0, -1
             if not done:
                 choice = p.choose(phi, avail, eps)
                 next_q = dot(w[choice], phi)
-            trace[first] += phi0
-            delta = ret + discount * next_q - dot(w[first], phi0)
-            bound = -scaled_dot(sigma, trace[first], phi0)
-            if not done:
-                bound += discount * scaled_dot(sigma, trace[choice], phi)
-            if bound < 0.0:
-                top.alpha[0] = min(top.alpha[0], -1.0 / bound)
-            w += top.alpha[0] * delta * sigma * trace
-            trace *= discount * cfg.lam
+            top.alpha[0] = smdp_update_plain(w, trace, sigma, top.alpha[0], first, phi0, ret, discount, next_q,
+                                             choice, phi, done, cfg.lam)
             if done or t >= cap:
                 break
         returns[i], steps[i], option_steps[i] = total, t, in_options
@@ -494,19 +511,12 @@ def scl_plain(env: World, config: SclConfig, n_episodes: int, rng: np.random.Gen
                 state, x, phi, psi, inside = next_state, x2, phi2, psi2, inside2
                 if stop:
                     break
-            next_q = 0.0
+            next_q, choice = 0.0, -1
             if not done:
                 choice = choose(phi, available(inside))
                 next_q = dot(top_w[choice], phi)
-            trace[first] += phi0
-            delta = ret + discount * next_q - dot(top_w[first], phi0)
-            bound = -scaled_dot(sigma_top, trace[first], phi0)
-            if not done:
-                bound += discount * scaled_dot(sigma_top, trace[choice], phi)
-            if bound < 0.0:
-                top_alpha = min(top_alpha, -1.0 / bound)
-            top_w += top_alpha * delta * sigma_top * trace
-            trace *= discount * cfg.lam
+            top_alpha = smdp_update_plain(top_w, trace, sigma_top, top_alpha, first, phi0, ret, discount, next_q,
+                                          choice, phi, done, cfg.lam)
             if done or t >= env.max_steps:
                 break
         returns.append(total)

@@ -260,16 +260,11 @@ def trajectory_steps(states: Any, actions: Any, rewards: Any, terminated: bool) 
         ``return_so_far`` (the running sum of the rewards) and ``done``. An episode of no step
         gives no message.
     """
-    states = np.asarray(states, dtype=np.float64)
-    actions, rewards = np.asarray(actions), np.asarray(rewards, dtype=np.float64)
-    n = len(actions)
-    if states.ndim != 2 or len(states) != n + 1 or len(rewards) != n:
-        raise ValueError(f"an episode needs states (T+1, d), actions (T,), rewards (T,); got shapes "
-                         f"{states.shape}, {actions.shape}, {rewards.shape}")
-    so_far = np.cumsum(rewards)
-    return [{"t": t, "state": states[t], "action": int(actions[t]), "reward": float(rewards[t]),
-             "next_state": states[t + 1], "return_so_far": float(so_far[t]), "done": bool(terminated and t == n - 1)}
-            for t in range(n)]
+    cols = trajectory_columns(states, actions, rewards, terminated)
+    return [{"t": t, "state": cols["state"][t], "action": int(cols["action"][t]), "reward": float(cols["reward"][t]),
+             "next_state": cols["next_state"][t], "return_so_far": float(cols["return_so_far"][t]),
+             "done": bool(cols["done"][t])}
+            for t in range(len(cols["t"]))]
 
 
 def trajectory_columns(states: Any, actions: Any, rewards: Any, terminated: bool) -> dict[str, np.ndarray]:

@@ -45,6 +45,30 @@ def test_explore_log_holds_the_transitions_step_by_step(tmp_path, monkeypatch):
         table.groupby(["seed", "episode"], sort=False).size().tolist()
 
 
+def test_explore_log_writes_the_bytes_of_one_message_per_transition(tmp_path):
+    """explore writes its log a column at a time (``write_rows``); the file is the one that one
+    ``write`` per transition makes, byte for byte."""
+    from datlan.agents.runner import EXPLORE, explore as random_episodes, phase_rng
+    from datlan.envs import make_env
+    from datlan.io.mcap import McapWriter, topic
+
+    cfg = compose(["env=game1", *TINY], reads=("agents.gsl",))
+    env = make_env(cfg.env)
+    run = random_episodes(env, 3, phase_rng(0, EXPLORE, env.name), seed=0)
+    cols = explore.step_columns(run)
+    channel = topic("explore", env.name, "seed_0")
+    with McapWriter(tmp_path / "rows.mcap", metadata={"k": "v"}) as log:
+        log.write_rows(channel, "exploration_step", cols)
+    with McapWriter(tmp_path / "one.mcap", metadata={"k": "v"}) as log:
+        for i in range(len(run)):
+            log.write(channel, "exploration_step", {
+                "seed": int(run.seed[i]), "episode": int(run.episode[i]), "t": int(run.t[i]), "state": run.state[i],
+                "action": int(run.action[i]), "reward": float(run.reward[i]), "next_state": run.next_state[i],
+                "done": bool(run.done[i])})
+    assert len(run) > 3
+    assert (tmp_path / "rows.mcap").read_bytes() == (tmp_path / "one.mcap").read_bytes()
+
+
 def _record(agent, env, seed, rng, lengths):
     trajectories = []
     for n, done in lengths:
