@@ -97,6 +97,7 @@ def test_an_identical_variant_changes_nothing(table):
 
 def test_a_uniformly_worse_variant_is_marked(table):
     worse = table[table["variant"] == "worse"]
+    assert worse["scenario"].tolist() == ["A", "B"]  # one row per scenario: the loop below checks both
     for r in worse.to_dict("records"):
         assert r["learned_variant"] == 0 and r["known_variant"] == N_SEEDS
         assert math.isnan(r["interactions"]) and math.isnan(r["interactions_ratio"])  # no learned run
