@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from datlan.agents import (
     Agent,
@@ -107,13 +109,18 @@ def test_learning_table_is_long_format():
 
 
 @pytest.mark.parametrize("name", ["classic", "env5", "game5"])
-def test_explore_agrees_with_plain_and_is_consistent(name):
+@settings(max_examples=3, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1))
+def test_explore_agrees_with_plain_and_is_consistent(name, seed):
+    """On every drawn seed: the same transitions and the same draws."""
     env = world(name)
-    fast = explore(env, 6, make_rng(1, "explore", name), seed=1)
-    plain = explore_plain(env, 6, make_rng(1, "explore", name), seed=1)
+    fast_rng, plain_rng = make_rng(seed, "explore", name), make_rng(seed, "explore", name)
+    fast = explore(env, 6, fast_rng, seed=seed)
+    plain = explore_plain(env, 6, plain_rng, seed=seed)
     for field in ("seed", "episode", "t", "state", "action", "reward", "next_state", "done"):
         assert np.array_equal(getattr(fast, field), getattr(plain, field)), field
-    assert (fast.seed == 1).all() and set(fast.episode) == set(range(6))
+    assert fast_rng.bit_generator.state == plain_rng.bit_generator.state
+    assert (fast.seed == seed).all() and set(fast.episode) == set(range(6))
     steps = fast.episode_steps()
     assert (steps >= 1).all() and (steps <= env.explore_max_steps).all()
     for ep in range(6):
