@@ -74,6 +74,7 @@ def test_same_input_same_bytes(run, metrics_config, report_config, method, repor
     again = build_report(curves, per_seed, metrics_config, report_config, method)
     assert again.texts == report.texts
     first = {path: figure for path, figure, _ in report.figure_files()}
+    compared = []
     for path, figure, kwargs in again.figure_files():
         if not path.endswith(("interaction_shares.png", "regions_S1.svg")):
             continue
@@ -81,6 +82,8 @@ def test_same_input_same_bytes(run, metrics_config, report_config, method, repor
         (a,) = save_figure(figure, (tmp_path / "a").with_suffix(suffix), dpi=kwargs["dpi"])
         (b,) = save_figure(first[path], (tmp_path / "b").with_suffix(suffix), dpi=kwargs["dpi"])
         assert a.read_bytes() == b.read_bytes(), path
+        compared.append(path.rsplit("/", 1)[-1])
+    assert sorted(compared) == ["interaction_shares.png", "regions_S1.svg"]  # both were saved and compared
     assert np.isfinite(float(json.loads(report.texts["metrics.json"])["S1"]["interactions_pct_of_sarsa"]["gsl"]))
 
 
