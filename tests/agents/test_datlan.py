@@ -106,6 +106,7 @@ def test_top_level_reading_of_the_border_maximum(classic_source):
     next_states = agent.transfer_.target_samples.next_states
     border = border_mask(regions, agent.engine_.regions(next_states.reshape(-1, 2)).reshape(len(states), -1))
     top_q = agent.engine_.q_values(agent.top_, states)[:, : world.n_actions]
+    assert agent.options_.n_options > 0  # else the loop below checks nothing
     for o, region in enumerate(agent.options_.source):
         assert agent.options_.initial_value[o] == top_q[border & (regions == region)].max()
 
