@@ -65,23 +65,41 @@ def workdir(tmp_path_factory):
     return tmp_path_factory.mktemp("stages")
 
 
-def test_a_stage_without_its_input_names_the_producer(workdir, monkeypatch):
-    monkeypatch.chdir(workdir)
+@pytest.fixture(scope="module")
+def ran() -> set[int]:
+    """The positions in :data:`CHAIN` of the stages already run in ``workdir``."""
+    return set()
+
+
+def _run_upstream(upto: int, ran: set[int]) -> None:
+    """Run, once each, the stages of :data:`CHAIN` before position ``upto`` not yet run (in the
+    current folder): each test finds its upstream artifacts whichever tests were selected."""
+    for i, (module, reads, choice) in enumerate(CHAIN[:upto]):
+        if i not in ran:
+            module.run(_stage(module, reads, choice))
+            ran.add(i)
+
+
+def test_a_stage_without_its_input_names_the_producer(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # its own folder: the chain's outputs in workdir may exist already
     with pytest.raises(MissingArtifactError, match=r"data/explore/game1/transitions.parquet.*'explore'"):
         extract_skills.run(_stage(extract_skills, ("agents.gsl",), "env=game1"))
 
 
 @pytest.mark.parametrize(("module", "reads", "choice"), CHAIN, ids=[f"{m.__name__[7:]}:{c}" for m, _, c in CHAIN])
-def test_stage_twice_gives_the_same_bytes(workdir, monkeypatch, module, reads, choice):
+def test_stage_twice_gives_the_same_bytes(workdir, ran, monkeypatch, module, reads, choice):
     monkeypatch.chdir(workdir)
+    position = CHAIN.index((module, reads, choice))
+    _run_upstream(position, ran)
     module.run(_stage(module, reads, choice))
+    ran.add(position)
     first = _digests(workdir / "data")
     module.run(_stage(module, reads, choice))
     assert _digests(workdir / "data") == first
     assert not [p for p in (workdir / "data").rglob("*.tmp")]
 
 
-def test_the_stage_chain_is_the_library_path(workdir, monkeypatch):
+def test_the_stage_chain_is_the_library_path(workdir, ran, monkeypatch):
     """What the chain wrote (one phase per stage, each reading its upstream artifacts) is what
     the one-call library path learns with the same seed: GSL on the source (learn_source) and on
     the target (learn_baselines), DATL_AN-MF and -TF training their own DANN (learn_target)."""
@@ -95,8 +113,7 @@ def test_the_stage_chain_is_the_library_path(workdir, monkeypatch):
     from stages._upstream import read_knowledge
 
     monkeypatch.chdir(workdir)
-    if not (workdir / "data" / "target" / "S5").exists():
-        pytest.skip("needs the chain of test_stage_twice_gives_the_same_bytes (run the whole file)")
+    _run_upstream(len(CHAIN), ran)  # nothing left to run after the whole file's chain
     stage = _stage(learn_target, ("agents", "dann", "knn"), "scenario=S5")
     cfg, scenario, seed = stage.cfg, stage.scenario, stage.seeds[0]
     n = cfg.profile.n_episodes
