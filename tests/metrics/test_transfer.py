@@ -2,7 +2,7 @@
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
@@ -60,8 +60,7 @@ def test_transfer_ratio_flat_baseline_at_floor_is_nan():
 def test_per_seed_ratios_average_to_the_mean_curve_ratio(tl, gsl):
     tl_mean, gsl_mean = tl.mean(axis=0), gsl.mean(axis=0)
     floor = min(tl_mean.min(), gsl_mean.min())
-    if area_under_curve(gsl_mean, floor) < 1e-3:
-        return
+    assume(area_under_curve(gsl_mean, floor) >= 1e-3)  # a redraw, not a pass: the ratio needs a baseline area
     per_seed = transfer_ratio(tl, gsl_mean, floor=floor)
     np.testing.assert_allclose(per_seed.mean(), transfer_ratio(tl_mean, gsl_mean), rtol=1e-7, atol=1e-7)
 
