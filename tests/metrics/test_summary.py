@@ -182,7 +182,12 @@ def test_summary_counts_valid_seeds_and_mean_ratio_equals_mean_curve_ratio(per_s
 def test_bootstrap_summary_is_seeded():
     config = MetricsConfig(**{**CONFIG.__dict__, "interval": "bootstrap", "bootstrap_resamples": 200})
     frame = per_seed_metrics(make_curves(), make_evaluation(), config, TARGETS)
-    pd.testing.assert_frame_equal(summarize(frame, config, seed=3), summarize(frame, config, seed=3))
+    summary = summarize(frame, config, seed=3)
+    pd.testing.assert_frame_equal(summary, summarize(frame, config, seed=3))
+    # DATL_AN-MF's returns 6 and 4 (seeds 0, 1): a resampled mean is 4, 5 or 6, the outer two a
+    # quarter of the time each, so the 2.5% and 97.5% points are 4 and 6 (the t interval: 5 +- 12.7)
+    row = summary[(summary["agent"] == "datlan_mf") & (summary["metric"] == "return")].iloc[0]
+    assert (row["mean"], row["low"], row["high"]) == (5.0, 4.0, 6.0)
 
 
 def test_interaction_shares(per_seed):
