@@ -124,15 +124,18 @@ def test_wasted_fire_reward_is_added_only_when_a_fire_does_nothing():
 
 @pytest.mark.parametrize("fire_out_of_range", ["stay", "approach"])
 @pytest.mark.parametrize("dead_target", ["keep", "nearest"])
-def test_every_rule_agrees_with_the_numba_side_draw_for_draw(fire_out_of_range, dead_target):
+@settings(max_examples=3, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1))
+def test_every_rule_agrees_with_the_numba_side_draw_for_draw(fire_out_of_range, dead_target, seed):
+    """On every drawn seed (states and draws)."""
     env = world("game6", f"fire_out_of_range={fire_out_of_range}", f"dead_target={dead_target}",
                 "wasted_fire_reward=-2.5")
-    rng = make_rng(5, "states")
+    rng = make_rng(seed, "states")
     states = env.state_low + (env.state_high - env.state_low) * rng.random((80, env.state_dim))
     hp = [2, 5, 8, 11]
     states[:, hp] = rng.integers(0, 4, size=(80, 4))  # whole hit points, many dead enemies
     states[:, 2] += 1.0  # the agent lives
-    fast_rng, plain_rng = make_rng(6), make_rng(6)
+    fast_rng, plain_rng = make_rng(seed, "step"), make_rng(seed, "step")
     out = np.empty(env.state_dim)
     for state in states:
         for action in range(env.n_actions):

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from conftest import COMBAT_NAMES, FOURROOM_NAMES, world
 from datlan.envs import env_outcomes, env_reset, env_scale, env_state_index, env_step
@@ -23,10 +25,13 @@ def some_states(env, rng, n=60):
 
 @pytest.mark.parametrize("name", FOURROOM_NAMES + COMBAT_NAMES)
 @pytest.mark.parametrize("noise", [True, False])
-def test_env_step_agrees_with_plain_step(name, noise):
+@settings(max_examples=3, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1))
+def test_env_step_agrees_with_plain_step(name, noise, seed):
+    """On every drawn seed (states and draws): the same outcomes and the same draws."""
     env = world(name)
-    states = some_states(env, make_rng(1, "states", name))
-    fast_rng, plain_rng = make_rng(2, "step"), make_rng(2, "step")
+    states = some_states(env, make_rng(seed, "states", name))
+    fast_rng, plain_rng = make_rng(seed, "step"), make_rng(seed, "step")
     out = np.empty(env.state_dim)
     for state in states:
         for action in range(env.n_actions):
@@ -38,9 +43,11 @@ def test_env_step_agrees_with_plain_step(name, noise):
 
 
 @pytest.mark.parametrize("name", ["classic", "env5", "game3"])
-def test_reset_scale_and_index_agree_with_plain(name):
+@settings(max_examples=3, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1))
+def test_reset_scale_and_index_agree_with_plain(name, seed):
     env = world(name)
-    fast_rng, plain_rng = make_rng(3), make_rng(3)
+    fast_rng, plain_rng = make_rng(seed), make_rng(seed)
     state = np.empty(env.state_dim)
     x = np.empty(env.n_features_in)
     for _ in range(50):
