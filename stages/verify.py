@@ -4,8 +4,10 @@
     python -m stages.verify --venv .venv    # reuse this venv: `python -m stages.repro` in the clone
 
 Clones the committed HEAD of this repository (uncommitted changes are not part of it) into a
-temporary folder, removes the clone's ``reports/`` (so that the report stage must remake it:
-with it present, DVC skips the report once its regenerated inputs match dvc.lock), runs ``make
+temporary folder, removes the clone's ``reports/`` but for the folders another pipeline writes
+(``reports/beyond``, the beyond pipeline's report, which ``make repro`` never remakes:
+``stages._common.FOREIGN_ENTRIES``), so that the report stage must remake it (with it present,
+DVC skips the report once its regenerated inputs match dvc.lock), runs ``make
 repro`` there (the profile the committed ``params.yaml`` names, from nothing: no DVC cache, no
 numba cache, and with ``--venv`` absent a venv installed from requirements.lock), then checks that the clone's git tree is clean: the regenerated
 ``reports/`` and ``dvc.lock`` are byte-identical to the committed ones
@@ -27,7 +29,7 @@ from pathlib import Path
 
 import yaml
 
-__all__ = ["lock_differences", "main"]
+__all__ = ["lock_differences", "clear_report", "main"]
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -56,6 +58,21 @@ def lock_differences(committed: str, regenerated: str) -> list[str]:
     return lines
 
 
+def clear_report(reports: Path, keep: tuple[str, ...]) -> list[str]:
+    """Remove every entry of ``reports`` but the folders named in ``keep`` (those another
+    pipeline writes); returns the removed names, sorted."""
+    removed = []
+    for entry in sorted(reports.iterdir()):
+        if entry.name in keep and entry.is_dir() and not entry.is_symlink():
+            continue
+        if entry.is_dir() and not entry.is_symlink():
+            shutil.rmtree(entry)
+        else:
+            entry.unlink()
+        removed.append(entry.name)
+    return removed
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m stages.verify", description=__doc__.splitlines()[0])
     parser.add_argument("--venv", type=Path, default=None,
@@ -73,11 +90,17 @@ def main(argv: list[str] | None = None) -> int:
     if not (clone / "dvc.lock").exists() or not (clone / "reports").is_dir():
         print("verify: the commit holds no dvc.lock or reports/: nothing to compare (commit a `make repro` first)")
         return 2
-    # Every file of reports/ is an output of the report stage (cache: false, tracked by git). With
-    # them present, DVC finds the report's regenerated inputs equal to dvc.lock's and skips the
-    # stage, so the report itself would never be remade: remove them, and the stage must run.
-    shutil.rmtree(clone / "reports")
-    print("verify: removed the clone's reports/, so that the report stage remakes it", flush=True)
+    # Every file of reports/ but reports/beyond is an output of the report stage (cache: false,
+    # tracked by git). With them present, DVC finds the report's regenerated inputs equal to
+    # dvc.lock's and skips the stage, so the report itself would never be remade: remove them, and
+    # the stage must run. reports/beyond is the beyond pipeline's (make ablations), which make
+    # repro does not run: it stays, and the report stage carries it over as it is.
+    from stages._common import FOREIGN_ENTRIES
+
+    keep = FOREIGN_ENTRIES.get("reports", ())
+    removed = clear_report(clone / "reports", keep)
+    print(f"verify: removed the clone's reports/ ({', '.join(removed)}; kept {', '.join(keep) or 'nothing'}), "
+          "so that the report stage remakes it", flush=True)
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "VIRTUAL_ENV")}
     if args.venv is None:
         make = ["make", "repro"]

@@ -149,3 +149,23 @@ def test_make_repro_ends_with_the_summary_of_the_report_it_made(fake_dvc, tmp_pa
     messages = [r.getMessage() for r in caplog.records]
     assert messages[-2:] == ["claims: 18 of 61 claim checks held on the means over seeds",
                              f"report: {(tmp_path / 'reports' / 'README.md').resolve()} (tables, figures, which claims held)"]
+
+
+def test_verify_clears_the_main_report_but_keeps_the_beyond_report(tmp_path):
+    # make verify removes the report stage's outputs so that the stage must run, but
+    # reports/beyond belongs to the beyond pipeline, which make repro never remakes: removing it
+    # would leave the clone's tree dirty (every reports/beyond file deleted) and fail the check.
+    from stages._common import FOREIGN_ENTRIES
+    from stages.verify import clear_report
+
+    reports = tmp_path / "reports"
+    for rel in ("README.md", "metrics.json", "tables/t.csv", "figures/f.png", "plots/p.csv",
+                "beyond/README.md", "beyond/tables/a.csv"):
+        (reports / rel).parent.mkdir(parents=True, exist_ok=True)
+        (reports / rel).write_text(rel)
+    keep = FOREIGN_ENTRIES["reports"]
+    assert keep == ("beyond",)
+    assert clear_report(reports, keep) == ["README.md", "figures", "metrics.json", "plots", "tables"]
+    assert sorted(p.relative_to(reports).as_posix() for p in reports.rglob("*")) == [
+        "beyond", "beyond/README.md", "beyond/tables", "beyond/tables/a.csv"]
+    assert (reports / "beyond" / "README.md").read_text() == "beyond/README.md"
