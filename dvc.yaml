@@ -1,5 +1,5 @@
-# The DATL_AN pipeline: nine phases (README, "The pipeline"), each ONE DVC stage running one thin
-# Hydra app as a multirun over the phase's environments or scenarios (`-m env=env1,env2,...`,
+# The DATL_AN pipeline: nine phases in ten DVC stages (README, "The pipeline"; phase 7 is two), each one
+# thin Hydra app as a multirun over the phase's environments or scenarios (`-m env=env1,env2,...`,
 # Hydra's basic launcher: one item after the other in one process, the seeds of each item on the
 # stage's worker processes). One stage per phase, not one per item: DVC parses dvc.yaml and
 # dvc.lock in pure Python several times per stage, about 10 s per stage instance at the 104
