@@ -117,6 +117,7 @@ def test_fast_run_equals_plain_bit_for_bit(world_name, world_seed, interrupt, se
     fast_rng, plain_rng = np.random.default_rng(seed), np.random.default_rng(seed)
     r1, s1, k1 = engine.run(fast_t, fast_o, fast_rng, first_episode=0, n_episodes=n)
     r2, s2, k2 = run_episodes_plain(engine, plain_t, plain_o, plain_rng, first_episode=0, n_episodes=n)
+    assert k1.sum() > 0  # options ran on this seed: the comparison covers option steps, not primitives alone
     assert np.array_equal(s1, s2) and np.array_equal(k1, k2) and np.array_equal(r1, r2)
     assert np.array_equal(fast_t.weights, plain_t.weights) and np.array_equal(fast_o.weights, plain_o.weights)
     assert np.array_equal(fast_t.alpha, plain_t.alpha) and np.array_equal(fast_o.alpha, plain_o.alpha)
