@@ -154,9 +154,8 @@ stages:
       - conf/agent
       - conf/env
       - conf/scenario
-      - ${paths.source}
-      - ${paths.skills}
       - ${paths.explore}
+      - ${paths.source}
     outs:
       - ${paths.samples}
 
@@ -294,7 +293,6 @@ stages:
       - conf/env
       - conf/scenario
       - ${paths.explore}
-      - ${paths.skills}
       - ${paths.source}
       - ${paths.samples}
       - ${paths.dann}
@@ -330,8 +328,8 @@ stages:
       - conf/env
       - conf/metrics
       - conf/scenario
-      - ${paths.target}
       - ${paths.baselines}
+      - ${paths.target}
     outs:
       - ${paths.metrics}
 
@@ -368,11 +366,11 @@ stages:
       - conf/metrics
       - conf/report
       - conf/scenario
-      - ${paths.metrics}
       - ${paths.skills}
       - ${paths.samples}
       - ${paths.dann}
       - ${paths.knn}
+      - ${paths.metrics}
     outs:
       - ${paths.reports}/README.md:
           cache: false

@@ -108,7 +108,6 @@ stages:
       - conf/env
       - conf/scenario
       - ${paths.explore}
-      - ${paths.skills}
       - ${paths.source}
       - ${paths.samples}
       - data/beyond/no_adversarial/dann
@@ -181,7 +180,6 @@ stages:
       - conf/env
       - conf/scenario
       - ${paths.explore}
-      - ${paths.skills}
       - ${paths.source}
       - ${paths.samples}
       - ${paths.dann}
@@ -254,7 +252,6 @@ stages:
       - conf/env
       - conf/scenario
       - ${paths.explore}
-      - ${paths.skills}
       - ${paths.source}
       - ${paths.samples}
       - ${paths.dann}
@@ -293,7 +290,6 @@ stages:
       - conf/env
       - conf/scenario
       - ${paths.explore}
-      - ${paths.skills}
       - ${paths.source}
       - ${paths.samples}
       - ${paths.dann}
@@ -332,7 +328,6 @@ stages:
       - conf/env
       - conf/scenario
       - ${paths.explore}
-      - ${paths.skills}
       - ${paths.source}
       - ${paths.samples}
       - ${paths.dann}
@@ -371,7 +366,6 @@ stages:
       - conf/env
       - conf/scenario
       - ${paths.explore}
-      - ${paths.skills}
       - ${paths.source}
       - ${paths.samples}
       - ${paths.dann}
@@ -446,9 +440,8 @@ stages:
       - conf/agent
       - conf/env
       - conf/scenario
-      - data/beyond/include_q/source
-      - ${paths.skills}
       - ${paths.explore}
+      - data/beyond/include_q/source
     outs:
       - data/beyond/include_q/samples
 
@@ -550,7 +543,6 @@ stages:
       - conf/env
       - conf/scenario
       - ${paths.explore}
-      - ${paths.skills}
       - data/beyond/include_q/source
       - data/beyond/include_q/samples
       - data/beyond/include_q/dann
@@ -625,9 +617,8 @@ stages:
       - conf/agent
       - conf/env
       - conf/scenario
-      - data/beyond/multi/source
-      - ${paths.skills}
       - ${paths.explore}
+      - data/beyond/multi/source
     outs:
       - data/beyond/multi/samples
 
@@ -729,7 +720,6 @@ stages:
       - conf/env
       - conf/scenario
       - ${paths.explore}
-      - ${paths.skills}
       - data/beyond/multi/source
       - data/beyond/multi/samples
       - data/beyond/multi/dann
@@ -766,8 +756,8 @@ stages:
       - conf/env
       - conf/metrics
       - conf/scenario
-      - data/beyond/multi/target
       - ${paths.baselines}
+      - data/beyond/multi/target
     outs:
       - data/beyond/multi/metrics
 

@@ -1,4 +1,4 @@
-"""The code and config dependencies of every dvc.yaml stage, computed from the code.
+"""The dependencies of every dvc.yaml stage (code, config and upstream data), computed from the code.
 
 ``python -m stages.deps`` (or ``--check``) compares each stage's ``deps:`` in dvc.yaml with what
 its code uses and prints, per stage, the entries missing and extra; it exits with 1 if any
@@ -29,7 +29,12 @@ A stage's deps are, in this order:
    scenarios (``stage.scenario_config``). A
    folder whose files are all read is listed as the folder. Two groups are read but are no
    deps (:data:`NOT_DEPS`).
-3. **Upstream data** (``${paths...}`` entries): kept as dvc.yaml has them.
+3. **Upstream data** (``${paths.KEY}`` entries): every ``paths.KEY`` attribute the stage's code
+   reads (``stage.cfg.paths.samples``) where ``KEY`` is another stage's output
+   (``outs: [${paths.KEY}]``), in the order of the stages that write them. The code read is the
+   stage's module, and each function it imports from another module of ``stages/``
+   (``from stages._upstream import read_transitions``) with the functions those call in turn:
+   only the helpers a stage calls count, not every helper of a shared module.
 """
 
 from __future__ import annotations
@@ -45,7 +50,8 @@ from pathlib import Path
 
 import yaml
 
-__all__ = ["ROOT", "NOT_DEPS", "StageDeps", "module_deps", "stage_deps", "computed", "check", "write", "main"]
+__all__ = ["ROOT", "NOT_DEPS", "StageDeps", "module_deps", "stage_deps", "paths_read", "computed", "check", "write",
+           "main"]
 
 #: The repository root.
 ROOT = Path(__file__).resolve().parents[1]
@@ -369,20 +375,84 @@ def stage_deps(module: str, root: Path = ROOT) -> StageDeps:
     return StageDeps(module, tuple(python), ("conf/config.yaml", "conf/profile", *listed))
 
 
+# --------------------------------------------------------------------------------------------
+# Upstream data
+# --------------------------------------------------------------------------------------------
+
+def _path_keys(node: ast.AST) -> set[str]:
+    """The ``KEY`` of every ``<...>.paths.KEY`` attribute under ``node``."""
+    return {n.attr for n in ast.walk(node)
+            if isinstance(n, ast.Attribute) and isinstance(n.value, ast.Attribute) and n.value.attr == "paths"}
+
+
+def _stage_imports(tree: ast.AST, known: Mapping[str, Path]) -> set[tuple[str, str]]:
+    """``(module, name)`` of every ``from stages.X import name`` under ``tree`` (any depth)."""
+    return {(n.module, a.name) for n in ast.walk(tree) if isinstance(n, ast.ImportFrom) and n.level == 0
+            and n.module in known and n.module.startswith("stages.") for a in n.names}
+
+
+def _function_reads(module: str, name: str, known: Mapping[str, Path], seen: set[tuple[str, str]]) -> set[str]:
+    """The ``paths`` keys that function ``name`` of ``module`` reads, with the functions of
+    ``stages/`` it calls (by name, in its own module or imported from another)."""
+    if (module, name) in seen:
+        return set()
+    seen.add((module, name))
+    tree = _tree(known[module])
+    funcs = {n.name: n for n in tree.body if isinstance(n, (ast.FunctionDef, ast.AsyncFunctionDef, ast.ClassDef))}
+    if name not in funcs:
+        return set()  # a constant or another module's name re-exported: no code to read
+    node = funcs[name]
+    keys = _path_keys(node)
+    imported = {a: m for m, a in _stage_imports(tree, known)}
+    called = {n.func.id for n in ast.walk(node) if isinstance(n, ast.Call) and isinstance(n.func, ast.Name)}
+    for other in called:
+        if other in funcs and other != name:
+            keys |= _function_reads(module, other, known, seen)
+        elif other in imported:
+            keys |= _function_reads(imported[other], other, known, seen)
+    for m, other in _stage_imports(node, known):
+        keys |= _function_reads(m, other, known, seen)
+    return keys
+
+
+def paths_read(module: str, root: Path = ROOT) -> set[str]:
+    """Every ``paths`` key that stage module ``module`` reads (module docstring, item 3)."""
+    known = _modules(root)
+    tree = _tree(known[module])
+    keys = set().union(*(_path_keys(n) for n in _runtime_nodes(tree)))
+    seen: set[tuple[str, str]] = set()
+    for m, name in _stage_imports(tree, known):
+        keys |= _function_reads(m, name, known, seen)
+    return keys
+
+
 def _dvc(root: Path) -> dict:
     return _yaml(root / "dvc.yaml")
 
 
-def computed(root: Path = ROOT) -> dict[str, list[str]]:
-    """Every stage of dvc.yaml: its computed deps, then its upstream ``${paths...}`` entries as
-    dvc.yaml lists them."""
+def _written(stages: Mapping[str, Mapping]) -> dict[str, str]:
+    """``paths`` key -> the stage that writes it (``outs: [${paths.KEY}]``), in dvc.yaml's order."""
     out = {}
-    for name, stage in _dvc(root)["stages"].items():
+    for name, stage in stages.items():
+        for o in stage.get("do", stage).get("outs", []):
+            if isinstance(o, str) and (m := re.fullmatch(r"\$\{paths\.(\w+)\}", o)):
+                out[m.group(1)] = name
+    return out
+
+
+def computed(root: Path = ROOT) -> dict[str, list[str]]:
+    """Every stage of dvc.yaml: its computed code and conf deps, then its upstream data
+    (``${paths.KEY}``, module docstring)."""
+    stages = _dvc(root)["stages"]
+    written = _written(stages)
+    out = {}
+    for name, stage in stages.items():
         body = stage.get("do", stage)
         match = _CMD.search(body["cmd"])
         if match is None:
             raise ValueError(f"dvc.yaml stage {name}: cmd {body['cmd']!r} does not run `python -m stages.NAME`")
-        upstream = [d for d in body.get("deps", []) if isinstance(d, str) and d.startswith("${paths")]
+        reads = paths_read(match.group(1), root)
+        upstream = [f"${{paths.{k}}}" for k, writer in written.items() if k in reads and writer != name]
         out[name] = [*stage_deps(match.group(1), root).entries, *upstream]
     return out
 

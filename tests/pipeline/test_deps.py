@@ -112,6 +112,46 @@ def test_tiny_repository_whole_groups_collapse(tmp_path):
     assert got.conf == ("conf/config.yaml", "conf/profile", "conf/agent", "conf/env", "conf/report")
 
 
+def test_tiny_repository_paths_read(tmp_path):
+    """A stage reads the ``paths`` keys of its own code and of the ``stages/`` helpers it calls,
+    directly or through another helper; a helper of the same module it never calls does not
+    count, nor does a key named in a docstring."""
+    root = _tiny_repo(tmp_path)
+    _write_package(root, {
+        "stages/_helpers.py": """
+            def read_a(stage):
+                return stage.cfg.paths.alpha
+            def read_b(stage):
+                return _inner(stage)
+            def _inner(stage):
+                return f"{stage.cfg.paths.beta}/x"
+            def never_called(stage):
+                return stage.cfg.paths.gamma
+            """,
+        "stages/two.py": """
+            \"\"\"Reads ``stage.cfg.paths.delta`` (only in this docstring).\"\"\"
+            from stages._helpers import read_a
+            def run(stage):
+                from stages._helpers import read_b
+                read_a(stage), read_b(stage)
+                return stage.cfg.paths.epsilon
+            """,
+    })
+    assert deps.paths_read("stages.two", root) == {"alpha", "beta", "epsilon"}
+
+
+def test_upstream_data_are_the_outputs_a_stage_reads_in_pipeline_order():
+    computed = deps.computed()
+    upstream = {name: [d for d in entries if d.startswith("${paths.")] for name, entries in computed.items()}
+    assert upstream["explore"] == []
+    # export_samples reads the source knowledge (options included) and the target's exploration,
+    # never the skills folder; learn_target reads the exported samples, the DANN and the KNN too
+    assert upstream["export_samples"] == ["${paths.explore}", "${paths.source}"]
+    assert upstream["learn_target"] == ["${paths.explore}", "${paths.source}", "${paths.samples}",
+                                        "${paths.dann}", "${paths.knn}"]
+    assert upstream["compute_metrics"] == ["${paths.baselines}", "${paths.target}"]
+
+
 def test_static_imports_cover_what_a_stage_loads():
     """The computed modules include every stages/ and datlan/ module that importing the stage
     and validating its config really loads."""

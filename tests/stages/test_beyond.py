@@ -118,7 +118,7 @@ def test_a_stage_writes_its_chain_folder_and_reads_the_rerun_phases_there_the_ot
     items = ",".join(beyond.main_items()["scenarios"])
     st = generated["no_adversarial--learn_target"]
     assert st["outs"] == ["data/beyond/no_adversarial/target"]
-    assert st["deps"][-6:] == ["${paths.explore}", "${paths.skills}", "${paths.source}", "${paths.samples}",
+    assert st["deps"][-5:] == ["${paths.explore}", "${paths.source}", "${paths.samples}",
                                "data/beyond/no_adversarial/dann", "data/beyond/no_adversarial/knn"]
     assert st["cmd"] == (f"python -m stages.learn_target -m scenario={items} profile=${{profile}} hydra/launcher=basic "
                          "dann.adversarial=false '++scenario.agents=[datlan_mf]' "
