@@ -1,6 +1,6 @@
 # @package _global_
 # A sixth of the paper's seeds and under a third of its episodes: every phase at a size where
-# the curves mean something, in well under 30 minutes on 2 cores (README, "Profiles").
+# the curves mean something, in 33 to 42 minutes on 2 cores shared with other runs (README, "Profiles").
 profile:
   name: medium
   n_seeds: 5
