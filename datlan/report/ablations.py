@@ -588,18 +588,56 @@ def ablation_account(table: pd.DataFrame, variants: Sequence[Variant], reference
 # The figure
 # --------------------------------------------------------------------------------------------
 
+@dataclass(frozen=True)
+class _Panel:
+    """One row of :func:`ablation_figure`: a statistic of the ablation table, its neutral value
+    and the test that fills its markers (each panel's markers by its own statistic's test, so
+    that a filled marker always sits on the side of the neutral line its test found)."""
+
+    label: str
+    value: Callable[[pd.Series], float]
+    interval: Callable[[pd.Series], tuple[float, float]] | None
+    filled: Callable[[pd.Series], bool]
+    neutral: float
+    log: bool
+    limits: tuple[float, float] | None = None
+
+
+def _outside(low: float, high: float, neutral: float) -> bool:
+    return bool(np.isfinite(low) and np.isfinite(high) and (low > neutral or high < neutral))
+
+
 _PANELS = (
-    ("interactions_ratio", "interactions to learn, variant / full MF", "interactions_mark", 1.0, True),
-    ("transfer_ratio", "transfer ratio vs full MF (%)", "transfer_ratio_mark", 0.0, False),
+    # the censored rank test's own effect: where it is significant, the marker is on its side
+    _Panel("P(variant run needs more interactions)\n(a run that never learned needs the most)",
+           lambda r: 1.0 - float(r["superiority"]), None, lambda r: r["interactions_mark"] != "", 0.5, False,
+           (0.0, 1.0)),
+    _Panel("interactions to learn, variant / full MF\n(means over the learned runs)",
+           lambda r: float(r["interactions_ratio"]),
+           lambda r: (float(r["interactions_ratio_low"]), float(r["interactions_ratio_high"])),
+           lambda r: _outside(float(r["interactions_ratio_low"]), float(r["interactions_ratio_high"]), 1.0), 1.0,
+           True),
+    _Panel("transfer ratio vs full MF (%)", lambda r: float(r["transfer_ratio"]),
+           lambda r: (float(r["transfer_ratio_low"]), float(r["transfer_ratio_high"])),
+           lambda r: r["transfer_ratio_mark"] != "", 0.0, False),
 )
 
 
 def ablation_figure(table: pd.DataFrame, variants: Sequence[Variant], panel_size: tuple[float, float], dpi: int,
                     confidence: float) -> Figure:
-    """Per scenario group (columns): each variant's interactions ratio (top) and transfer ratio (bottom)
-    against full MF, one marker per scenario with its interval; filled = significant. A variant none of
-    whose runs learned (where some of full MF's did) has no interactions ratio: a triangle at the panel's
-    right edge marks it."""
+    """Per scenario group (columns), one marker per variant and scenario, in three rows:
+
+    1. the probability that a run of the variant needs more interactions to learn than a run of
+       full MF (``1 - superiority``, a run that never learned needing the most), filled where the
+       censored rank test of the table's arrows is significant;
+    2. the ratio of the mean interactions to learn over the learned runs, variant / full MF (log
+       scale), with its paired bootstrap interval, filled where that interval excludes 1; a variant
+       none of whose runs learned (where some of full MF's did) has no ratio: a triangle at the
+       panel's right edge marks it;
+    3. the transfer ratio against full MF with its paired t interval, filled where it excludes 0.
+
+    Rows 1 and 2 can disagree: row 2 drops the runs that never learned, and a few long runs move
+    a mean but not the ranks (docs/ablations.md)."""
     from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
     groups = list(dict.fromkeys(table["group"]))
@@ -610,9 +648,9 @@ def ablation_figure(table: pd.DataFrame, variants: Sequence[Variant], panel_size
         scenarios = list(dict.fromkeys(rows["scenario"]))
         colors = {s: f"C{i}" for i, s in enumerate(scenarios)}
         offsets = np.linspace(0.3, -0.3, len(scenarios)) if len(scenarios) > 1 else np.zeros(1)
-        for row_i, (column, label, mark, neutral, log) in enumerate(_PANELS):
+        for row_i, panel in enumerate(_PANELS):
             ax = axes[row_i, col]
-            ax.axvline(neutral, color="0.4", linewidth=0.8, linestyle="--")
+            ax.axvline(panel.neutral, color="0.4", linewidth=0.8, linestyle="--")
             edge = ax.get_yaxis_transform()  # x in axes coordinates, y in data
             drawn = points = 0  # markers; markers at a data x (the triangles sit at the panel's edge)
             for s_i, scenario in enumerate(scenarios):
@@ -622,22 +660,25 @@ def ablation_figure(table: pd.DataFrame, variants: Sequence[Variant], panel_size
                         continue
                     r = in_s.loc[name]
                     y = len(names) - 1 - v_i + offsets[s_i]
-                    filled = r[mark] != ""
-                    face = colors[scenario] if filled else "white"
-                    x, low, high = float(r[column]), float(r[f"{column}_low"]), float(r[f"{column}_high"])
-                    if math.isnan(x) or (log and x <= 0):
-                        if log and r["learned_variant"] == 0 and r["learned_reference"] > 0:
+                    face = colors[scenario] if panel.filled(r) else "white"
+                    x = panel.value(r)
+                    if math.isnan(x) or (panel.log and x <= 0):
+                        if panel.log and r["learned_variant"] == 0 and r["learned_reference"] > 0:
                             ax.plot([0.97], [y], marker=">", markersize=5, color=colors[scenario],
                                     markerfacecolor=face, linestyle="none", transform=edge)
                             drawn += 1
                         continue
                     drawn += 1
                     points += 1
-                    if np.isfinite(low) and np.isfinite(high) and (not log or low > 0):
-                        ax.plot([low, high], [y, y], color=colors[scenario], linewidth=1.0)
+                    if panel.interval is not None:
+                        low, high = panel.interval(r)
+                        if np.isfinite(low) and np.isfinite(high) and (not panel.log or low > 0):
+                            ax.plot([low, high], [y, y], color=colors[scenario], linewidth=1.0)
                     ax.plot([x], [y], marker="o", markersize=4.5, color=colors[scenario], markerfacecolor=face,
                             linestyle="none")
-            if log:
+            if panel.limits is not None:
+                ax.set_xlim(*panel.limits)
+            if panel.log:
                 ax.set_xscale("log")
                 if not points:
                     ax.set_xlim(0.5, 2.0)
@@ -647,12 +688,12 @@ def ablation_figure(table: pd.DataFrame, variants: Sequence[Variant], panel_size
                 ax.xaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:g}"))
                 ax.xaxis.set_minor_formatter(NullFormatter())
             if not drawn:
-                ax.text(0.5, 0.5, "no variant and full MF runs\nboth learned: nothing to compare" if log
+                ax.text(0.5, 0.5, "no variant and full MF runs\nboth learned: nothing to compare" if panel.log
                         else "no data", transform=ax.transAxes, ha="center", va="center", fontsize="small",
                         color="0.3")
             ax.set_yticks(range(len(names)), names[::-1], fontsize="small")
             ax.set_ylim(-0.6, len(names) - 0.4)
-            ax.set_xlabel(label, fontsize="small")
+            ax.set_xlabel(panel.label, fontsize="small")
             if row_i == 0:
                 ax.set_title(f"{group} ({', '.join(scenarios)})", fontsize="medium")
         handles = [axes[-1, col].plot([], [], marker="o", color=colors[s], linestyle="none", label=s)[0]
@@ -660,7 +701,8 @@ def ablation_figure(table: pd.DataFrame, variants: Sequence[Variant], panel_size
         axes[-1, col].legend(handles=handles, fontsize="x-small", loc="upper center", bbox_to_anchor=(0.5, -0.2),
                              ncol=len(scenarios), frameon=False)
     figure.suptitle(f"Ablations against full DATL_AN-MF on the same seeds ({confidence:.0%} intervals; filled = "
-                    "significant; ▶ at the right edge: no run of the variant learned)", fontsize="medium")
+                    "significant by the row's own test; ▶ at the right edge: no run of the variant learned)",
+                    fontsize="medium")
     return figure
 
 

@@ -180,9 +180,39 @@ def test_the_account_names_only_the_marked_scenarios(table):
 def test_the_figure_has_a_column_per_group(table):
     figure = ablation_figure(table, [SAME, WORSE], (3.0, 2.5), 60, 0.95)
     axes = figure.get_axes()
-    assert len(axes) == 4
+    assert len(axes) == 6  # three rows (rank effect, ratio of means, transfer ratio) x two groups
     assert [a.get_title() for a in axes[:2]] == ["rooms (A)", "arenas (B)"]
     assert [t.get_text() for t in axes[0].get_yticklabels()] == ["worse", "same"]
+
+
+def _markers(ax) -> list[tuple[float, bool]]:
+    """(x, filled) of each round marker of a panel."""
+    return [(float(line.get_xdata()[0]), line.get_markerfacecolor() not in ("white", "w", (1.0, 1.0, 1.0, 1.0)))
+            for line in ax.get_lines() if line.get_marker() == "o" and len(line.get_xdata()) == 1]
+
+
+def test_each_figure_row_fills_its_markers_by_its_own_statistic(table):
+    """Row 1 is the rank test's effect, so a filled marker sits on the side its arrow says (the
+    flaw of a mean-ratio position with a rank-test fill: a significant "more" drawn at 0.80x);
+    row 2 is filled exactly where the ratio's own interval excludes 1."""
+    edited = table.copy()
+    worse = edited["variant"] == "worse"
+    # a ratio whose mean says "fewer" while the ranks say "more": both rows must stay self-consistent
+    edited.loc[worse, ["interactions_ratio", "interactions_ratio_low", "interactions_ratio_high"]] = [0.8, 0.7, 0.9]
+    figure = ablation_figure(edited, [SAME, WORSE], (3.0, 2.5), 60, 0.95)
+    rank_row, ratio_row = figure.get_axes()[:2], figure.get_axes()[2:4]
+    for ax, group in zip(rank_row, ("rooms", "arenas")):
+        rows = edited[edited["group"] == group]
+        expected = sorted((1.0 - r.superiority, r.interactions_mark != "") for r in rows.itertuples())
+        assert sorted(_markers(ax)) == expected
+        for (x, filled), r in zip(sorted(_markers(ax)), sorted(rows.itertuples(), key=lambda r: 1.0 - r.superiority)):
+            if filled:
+                assert (x > 0.5) == (r.interactions_mark == MORE)
+    for ax, group in zip(ratio_row, ("rooms", "arenas")):
+        rows = edited[edited["group"] == group]
+        expected = sorted((r.interactions_ratio, bool(r.interactions_ratio_low > 1 or r.interactions_ratio_high < 1))
+                          for r in rows.itertuples())
+        assert sorted(_markers(ax)) == expected
 
 
 def _multi_world():
