@@ -1,7 +1,12 @@
 """The option engine: SMDP SARSA(lambda) over primitive actions and region-to-region options.
 
 GSL (docs/method.md, GSL) and DATL_AN's target agent (docs/method.md, DATL_AN) both learn through this engine; they differ
-only in where the options come from and how they start. The engine is arrays in, arrays out:
+only in where the options come from and how they start. SARSA(lambda) is the engine with no
+options (:mod:`datlan.agents.sarsa`), and SCL's chained options run on the same episode loop
+and greedy episode in *chain mode* (:class:`ChainSettings`): an option set with learned
+initiation sets, whose rules at four points (observation and initiation, termination, the
+learning set and pseudo-reward, the chain's bookkeeping after each step) are hooks in
+:mod:`datlan.agents.scl` (docs/scl.md, "On the engine"). The engine is arrays in, arrays out:
 
 - :class:`RegionLookup` gives the region (skill id) of any state: a table over state indices in
   discrete worlds, the majority of the nearest graph nodes in continuous ones
@@ -16,8 +21,8 @@ only in where the options come from and how they start. The engine is arrays in,
 - :class:`TopLevel` holds the top-level weights, one row per primitive action then one per
   option, over Fourier features of order 5, and the top level's adaptive step size.
 - :func:`run_episodes` (compiled) runs learning episodes and updates the arrays in place,
-  :func:`greedy_rollout` a greedy evaluation episode (their plain per-step references:
-  :mod:`datlan.agents.reference`);
+  :func:`greedy_rollout` a greedy evaluation episode, for every agent (their plain per-step
+  references: :mod:`datlan.agents.reference`, one loop each with the same hooks);
   :func:`replay_options` trains the option policies off policy on recorded transitions.
 
 The algorithm, per primitive step ``(s, a, r, s')`` with ``g`` the region of ``s``:
@@ -34,6 +39,10 @@ The algorithm, per primitive step ``(s, a, r, s')`` with ``g`` the region of ``s
    SARSA(lambda) update ``delta = R + gamma^k Q(s', c') - Q(s, c)`` with accumulating traces
    ``e <- gamma^k lambda e`` after ``e[c] += phi(s)``, and chooses ``c'`` epsilon-greedily among
    the primitives and the selectable options of the region of ``s'``.
+
+In chain mode (:class:`ChainSettings`) steps 1-3 follow skill chaining's rules instead
+(:mod:`datlan.agents.scl`): initiation by classifier, termination on reaching the target or
+at the timeout, and the chain's own learning set, with its bookkeeping after each step.
 
 Every weight update uses the per-feature step size ``alpha / ||c_i||`` and the Dabney & Barto
 (2012) bound ``alpha <- min(alpha, 1 / |e . (gamma^k phi' - phi)|)`` when that product is
@@ -83,6 +92,8 @@ from datlan.skills.regions import AccessibleRegions, skill_id
 
 __all__ = [
     "EngineConfig",
+    "ChainSettings",
+    "NO_CHAIN",
     "feature_table",
     "repeat_cycle",
     "state_features",
@@ -202,6 +213,31 @@ def repeat_cycle(first, t, max_steps, out_states, out_actions, out_rewards):
         out_actions[m] = out_actions[m - period]
         out_rewards[m] = out_rewards[m - period]
         out_states[m + 1] = out_states[m + 1 - period]
+
+
+class ChainSettings(NamedTuple):
+    """What the engine's loop reads of skill chaining (:class:`datlan.agents.scl.SclConfig`).
+
+    ``chain`` False (:data:`NO_CHAIN`): the options are an :class:`OptionSet` of regions (GSL,
+    DATL_AN, or none: SARSA) and the rest is unused. True: the options are the chain's
+    (:mod:`datlan.agents.scl`): ``gestation_hits``, ``positive_window``, ``negative_window``
+    (the trail), ``coverage`` (when chaining stops), ``intra_option`` and the classifier
+    fit's ``l2``, ``max_iter``, ``tol`` (:class:`datlan.agents.initiation.InitiationConfig`).
+    """
+
+    chain: bool
+    gestation_hits: int
+    positive_window: int
+    negative_window: int
+    coverage: float
+    intra_option: bool
+    l2: float
+    max_iter: int
+    tol: float
+
+
+#: The settings of an engine without a chain.
+NO_CHAIN = ChainSettings(False, 0, 0, 0, 0.0, False, 0.0, 0, 0.0)
 
 
 class RegionLookup(NamedTuple):
@@ -976,7 +1012,7 @@ def smdp_update(weights, alpha, trace, traced, scale, first, phi0, ret, discount
 def run_episodes(
     params, lookup, options, top_w, top_alpha, top, opt, gamma, lam, epsilon, option_gamma, bonus,
     max_option_steps, interrupt, first_episode, n_episodes, rng, out_returns, out_steps, out_option_steps,
-    out_success,
+    out_success, chain, clf_coef, chained, out_n_trained, out_coverage,
 ):
     """Learn for ``n_episodes`` episodes numbered from ``first_episode`` (module docstring).
 
@@ -992,9 +1028,19 @@ def run_episodes(
         Undiscounted return, primitive steps, and steps taken inside options.
     out_success : (E,) bool
         The episode ended in success (``env_success``: the goal, a victory).
+    chain : datlan.agents.scl.Chain, updated in place; clf_coef : (H, d') float64
+    chained : ChainSettings
+        ``chained.chain`` True runs skill chaining's options (:mod:`datlan.agents.scl`;
+        docs/scl.md, "On the engine") instead of ``options`` (then empty); False runs
+        ``options`` and leaves the chain (then empty: :func:`datlan.agents.scl.empty_chain`)
+        alone.
+    out_n_trained : (E,) int64; out_coverage : (E,) float64
+        Chain mode: trained options and covered share of start states after each episode.
     """
     n_actions = params.n_actions
-    n_options = options.source.shape[0]
+    is_chain = chained.chain
+    n_options = chain.status.shape[0] if is_chain else options.source.shape[0]
+    option_w = chain.weights if is_chain else options.weights  # (O, A, G)
     n_choices = n_actions + n_options
     n_top = top.coefficients.shape[0]
     n_opt = opt.coefficients.shape[0]
@@ -1023,9 +1069,20 @@ def run_episodes(
     k_index = np.empty(k, dtype=np.int64)
     k_sq = np.empty(k)
     votes = np.empty(max(lookup.n_regions, 1), dtype=np.int64)
+    # chain mode: memberships of s and s', the start of the running option, the trail
+    inside = np.zeros(n_options if is_chain else 0, dtype=np.bool_)
+    inside2 = np.zeros(n_options if is_chain else 0, dtype=np.bool_)
+    x0 = np.empty(params.feature_dims.shape[0])
+    trail = np.empty((chained.positive_window + chained.negative_window if is_chain else 0, x.shape[0]))  # (W, d')
+    trail_state = np.zeros(3, dtype=np.int64)
+    success = False
+    tables = top.table.shape[0] > 0 or lookup.table.shape[0] > 0 or opt.table.shape[0] > 0
+    if is_chain:
+        _scl._extend(chain, chained.coverage)
     for i in range(n_episodes):
         episode = first_episode + i
-        activate_options(options, top_w, n_actions, episode)
+        if not is_chain:
+            activate_options(options, top_w, n_actions, episode)
         for c in range(n_choices):
             if traced[c]:
                 trace[c, :] = 0.0
@@ -1033,7 +1090,12 @@ def run_episodes(
         env_reset(params, rng, state)
         tick += 1  # a new start state: nothing kept from the last episode applies
         region = _observe(params, lookup, state, x, top, opt, sourced, phi, psi, u, k_index, k_sq, votes)
-        n_avail = _available(options, region, episode, n_actions, avail)
+        if is_chain:
+            _scl._observe_chain(params, chain, clf_coef, state, x, opt, psi, inside)
+            _scl._start_episode(chain, inside, trail_state)
+            n_avail = _scl._available(chain, inside, n_actions, avail)
+        else:
+            n_avail = _available(options, region, episode, n_actions, avail)
         choice = _epsilon_greedy_choice(top_w, phi, avail, n_avail, epsilon, q_buf, rng)
         t = 0
         total = 0.0
@@ -1043,6 +1105,8 @@ def run_episodes(
             first = choice
             running = choice - n_actions  # the option index, negative for a primitive
             phi0[:] = phi
+            if is_chain:
+                x0[:] = x
             ret = 0.0
             discount = 1.0
             duration = 0
@@ -1050,7 +1114,7 @@ def run_episodes(
                 if running < 0:
                     action = choice
                 else:
-                    action = _greedy_of(_cached_values(options.weights[running], psi, cache_q, cache_stamp, running, tick), rng)
+                    action = _greedy_of(_cached_values(option_w[running], psi, cache_q, cache_stamp, running, tick), rng)
                 reward, done = env_step(params, state, action, rng, True, state2)
                 t += 1
                 duration += 1
@@ -1059,18 +1123,40 @@ def run_episodes(
                     in_options += 1
                 region2 = _observe_next(params, lookup, state2, x2, top, opt, sourced, phi2, psi2, u, k_index, k_sq, votes,
                                         x, region, phi, psi)
-                n_avail2 = _available(options, region2, episode, n_actions, avail2)
-                _intra_option_values(
-                    top_w, top_alpha, options, scale_top, gamma, episode, n_actions, running,
-                    region, action, reward, done, region2, phi, phi2, psi, avail2, n_avail2, cache_q, cache_stamp, tick,
-                    q_buf,
-                )
-                _update_options(options, scale_opt, option_gamma, bonus, params.step_reward, region, action, reward, done,
-                                region2, psi, psi2, cache_q, cache_stamp, tick)
+                if is_chain:
+                    success = _scl.task_success(params, state2, done)
+                    if not tables and _scl._same(x2, x):  # s' scales to s: what was computed from s holds
+                        psi2[:] = psi
+                        inside2[:] = inside
+                    else:
+                        _scl._observe_chain(params, chain, clf_coef, state2, x2, opt, psi2, inside2)
+                    n_avail2 = 0
+                    if chained.intra_option:
+                        n_avail2 = _scl._available(chain, inside2, n_actions, avail2)
+                        _scl._chain_intra_option_values(
+                            chain, top_w, top_alpha, scale_top, gamma, n_actions, running, inside, inside2, action, reward,
+                            success, done, phi, phi2, psi, avail2, n_avail2, cache_q, cache_stamp, tick,
+                        )
+                    _scl._update_chain_options(chain, scale_opt, option_gamma, bonus, running, action, reward, success, done,
+                                               inside, inside2, psi, psi2, cache_q, cache_stamp, tick)
+                    _scl._gestation_step(params, chain, trail, trail_state, x, x2, success, done, inside2, top_w, n_actions,
+                                         top.coefficients, clf_coef, chained)
+                    ends = running < 0 or _scl._option_ends(params, chain, running, success, done, duration,
+                                                            max_option_steps, x0, x2, inside2, clf_coef, chained)
+                    inside, inside2 = inside2, inside
+                else:
+                    n_avail2 = _available(options, region2, episode, n_actions, avail2)
+                    _intra_option_values(
+                        top_w, top_alpha, options, scale_top, gamma, episode, n_actions, running,
+                        region, action, reward, done, region2, phi, phi2, psi, avail2, n_avail2, cache_q, cache_stamp, tick,
+                        q_buf,
+                    )
+                    _update_options(options, scale_opt, option_gamma, bonus, params.step_reward, region, action, reward,
+                                    done, region2, psi, psi2, cache_q, cache_stamp, tick)
+                    ends = running < 0 or region2 != region or duration >= max_option_steps
                 tick += 1
                 ret += discount * reward
                 discount *= gamma
-                left = region2 != region
                 state, state2 = state2, state
                 x, x2 = x2, x
                 phi, phi2 = phi2, phi
@@ -1078,13 +1164,15 @@ def run_episodes(
                 avail, avail2 = avail2, avail
                 n_avail = n_avail2
                 region = region2
-                if done or t >= params.max_steps or running < 0 or left or duration >= max_option_steps:
+                if done or t >= params.max_steps or ends:
                     break
                 if interrupt and _dot(top_w[first], phi) < _best_value(top_w, phi, avail, n_avail, q_buf):
                     break
             # SMDP SARSA(lambda); at the cap the update still bootstraps (a truncation)
             next_q = 0.0
             if not done:
+                if is_chain:  # memberships may have changed since s' was observed (a refit, a new option)
+                    n_avail = _scl._available(chain, inside, n_actions, avail)
                 choice = _epsilon_greedy_choice(top_w, phi, avail, n_avail, epsilon, q_buf, rng)
                 next_q = _dot(top_w[choice], phi)
             smdp_update(top_w, top_alpha, trace, traced, scale_top, first, phi0, ret, discount, next_q, choice, phi, done, lam)
@@ -1094,6 +1182,9 @@ def run_episodes(
         out_steps[i] = t
         out_option_steps[i] = in_options
         out_success[i] = done and env_success(params, state)  # the step's swap put s' in state
+        if is_chain:
+            out_n_trained[i] = _scl._n_trained(chain)
+            out_coverage[i] = chain.coverage[0]
 
 
 @njit(cache=True)
@@ -1114,9 +1205,13 @@ def _n_best(q, n):
 @njit(cache=True)
 def greedy_rollout(
     params, lookup, options, top_w, top, opt, max_option_steps, interrupt, episode, start, max_steps, rng, noise,
-    out_states, out_actions, out_rewards, out_choices, closed_form,
+    out_states, out_actions, out_rewards, out_choices, closed_form, chain, clf_coef, chained,
 ):
     """A greedy episode (no learning) from ``start``, options selectable as at ``episode``.
+
+    ``chain``, ``clf_coef``, ``chained``: as :func:`run_episodes`; in chain mode the chain is
+    frozen, an option is available by its classifier and ends on reaching its target, at
+    ``max_option_steps`` (SCL's timeout) or at the episode's end.
 
     ``top``, ``opt``: :class:`BasisArrays`. Fills ``out_states`` (max_steps + 1, d), and
     ``out_actions``, ``out_rewards``, ``out_choices`` (max_steps,) with the primitive action,
@@ -1133,7 +1228,11 @@ def greedy_rollout(
     generator's state are those of the full run (tests/agents/test_options.py).
     """
     n_actions = params.n_actions
-    n_choices = n_actions + options.source.shape[0]
+    is_chain = chained.chain
+    n_options = chain.status.shape[0] if is_chain else options.source.shape[0]
+    option_w = chain.weights if is_chain else options.weights  # (O, A, G)
+    n_choices = n_actions + n_options
+    inside = np.zeros(n_options if is_chain else 0, dtype=np.bool_)
     x = np.empty(params.feature_dims.shape[0])
     u = np.empty(params.feature_dims.shape[0])
     phi = np.empty(top.coefficients.shape[0])
@@ -1153,6 +1252,8 @@ def greedy_rollout(
     done = False
     sourced = _sourced_regions(options, lookup.n_regions)
     region = _observe(params, lookup, out_states[0], x, top, opt, sourced, phi, psi, u, k_index, k_sq, votes)
+    if is_chain:
+        _scl._observe_chain(params, chain, clf_coef, out_states[0], x, opt, psi, inside)
     while t < max_steps and not done:
         if loops:
             index = env_state_index(params, out_states[t])
@@ -1164,7 +1265,10 @@ def greedy_rollout(
                 return max_steps, False, t
             seen[index] = t
             ties_before[t] = ties
-        n_avail = _available(options, region, episode, n_actions, avail)
+        if is_chain:
+            n_avail = _scl._available(chain, inside, n_actions, avail)
+        else:
+            n_avail = _available(options, region, episode, n_actions, avail)
         choice = _greedy_choice(top_w, phi, avail, n_avail, q_buf, rng)
         ties += _n_best(q_buf, n_avail) > 1
         running = choice - n_actions
@@ -1174,7 +1278,7 @@ def greedy_rollout(
             if running < 0:
                 action = choice
             else:
-                action = _greedy_action(options.weights[running], psi, q_buf, rng)
+                action = _greedy_action(option_w[running], psi, q_buf, rng)
                 ties += _n_best(q_buf, n_actions) > 1
             reward, done = env_step(params, out_states[t], action, rng, noise, out_states[t + 1])
             out_actions[t] = action
@@ -1183,6 +1287,10 @@ def greedy_rollout(
             t += 1
             duration += 1
             region = _observe(params, lookup, out_states[t], x, top, opt, sourced, phi, psi, u, k_index, k_sq, votes)
+            if is_chain:
+                _scl._observe_chain(params, chain, clf_coef, out_states[t], x, opt, psi, inside)
+                if running >= 0 and _scl._reached(chain, running, False, False, inside):
+                    break
             if done or t >= max_steps or running < 0 or region != start_region or duration >= max_option_steps:
                 break
             if interrupt:
@@ -1285,13 +1393,20 @@ class Engine:
         if success.shape != (n_episodes,) or success.dtype != np.bool_:
             raise ValueError(f"out_success must be a ({n_episodes},) bool array, got {success.shape} {success.dtype}")
         params = self.world.params if max_steps is None else self.world.params._replace(max_steps=int(max_steps))
+        chain, clf_coef = self.no_chain()
         run_episodes(
             params, self.lookup, options, top.weights, top.alpha, self.top_arrays_, self.option_arrays_,
             cfg.gamma, cfg.lam, cfg.epsilon if epsilon is None else float(epsilon), cfg.option_gamma, cfg.subgoal_bonus,
             cfg.max_option_steps, cfg.interrupt, int(first_episode), int(n_episodes), rng, returns, steps, option_steps,
-            success,
+            success, chain, clf_coef, NO_CHAIN, steps, returns,
         )
         return returns, steps, option_steps
+
+    def no_chain(self):
+        """The empty chain and classifier coefficients (1, d') that region options pass to the
+        kernels (:func:`datlan.agents.scl.empty_chain`)."""
+        d = self.world.n_features_in
+        return _scl.empty_chain(self.world.n_actions, self.option_basis.n_features, d), np.zeros((1, d))
 
     def rollout(self, top: TopLevel, options: OptionSet, start: np.ndarray, rng: np.random.Generator, *,
                 episode: int, noise: bool = False, max_steps: int | None = None,
@@ -1305,11 +1420,12 @@ class Engine:
         actions = np.empty(cap, dtype=np.int64)
         rewards = np.empty(cap)
         choices = np.empty(cap, dtype=np.int64)
+        chain, clf_coef = self.no_chain()
         n, done, _ = greedy_rollout(
             self.world.params, self.lookup, options, top.weights, self.top_arrays_, self.option_arrays_,
             self.config.max_option_steps,
             self.config.interrupt, int(episode), np.asarray(start, dtype=np.float64), cap, rng, noise, states, actions, rewards, choices,
-            closed_form,
+            closed_form, chain, clf_coef, NO_CHAIN,
         )
         trajectory = Trajectory(states[: n + 1].copy(), actions[:n].copy(), rewards[:n].copy(), bool(done))
         return trajectory, choices[:n].copy()
@@ -1332,3 +1448,8 @@ class Engine:
         states = np.atleast_2d(np.asarray(states, dtype=np.float64))
         psi = option_features(self.option_basis, self.lookup, self.world.scale(states), self.regions(states))  # (M, G)
         return np.einsum("mg,oag->moa", psi, options.weights)
+
+
+# The chain's hooks (skill chaining's options on this loop). Imported last: scl.py imports this
+# module's primitives, and the kernels look the hooks up only when they compile.
+from datlan.agents import scl as _scl  # noqa: E402

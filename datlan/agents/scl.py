@@ -40,13 +40,27 @@ Learning, per primitive step ``(s, a, r, s')``:
   one ``alpha`` per option and one for the top level, exactly as in
   :mod:`datlan.agents.sarsa`. Option features: Fourier order 3; top level: order 5.
 
-:func:`scl_episodes` is the compiled learner and :func:`scl_greedy_rollout` its greedy episode;
-their plain per-step numpy references are :func:`datlan.agents.reference.scl_plain` and
-:func:`datlan.agents.reference.scl_rollout_plain` (same random draws in the same order; the
-classifier fits call the shared compiled :func:`~datlan.agents.initiation.fit_logistic`, which
-has its own tests). Dot products, tie-broken greedy choices, the SMDP SARSA(lambda) update and
-the cycle repeat are the option engine's (:mod:`datlan.agents.options`), so every learner has
-one numerics.
+The chain runs on the option engine (:mod:`datlan.agents.options`): :class:`SkillChaining`
+calls its episode kernel :func:`~datlan.agents.options.run_episodes` and its greedy episode
+:func:`~datlan.agents.options.greedy_rollout` in chain mode (a :class:`Chain` and
+``ChainSettings(chain=True, ...)``), with one region holding every state and no region
+options. The engine's loop, choices, SMDP SARSA(lambda) update, option action, cached option
+values and cycle repeat serve SARSA, GSL, DATL_AN and SCL alike; at four points it calls this
+module's hooks instead of its region rules (docs/scl.md, "On the engine"):
+
+1. observation and initiation: :func:`_observe_chain` (option features over the whole state
+   space, memberships :func:`_membership`), availability :func:`_available`;
+2. termination and success: :func:`_reached`, :func:`_option_ends` (target, timeout, the
+   episode's end; a failure's refit);
+3. the learning set and pseudo-reward: :func:`_update_chain_options`,
+   :func:`_chain_intra_option_values`;
+4. the chain's bookkeeping after each step: :func:`_start_episode`, :func:`_gestation_step`
+   (trail, hits, training, coverage, the chain's extension).
+
+The plain per-step references are :func:`datlan.agents.reference.scl_plain` and
+:func:`datlan.agents.reference.scl_rollout_plain`: the shared plain loops of the engine with the
+chain's hooks (same random draws in the same order; the classifier fits call the shared compiled
+:func:`~datlan.agents.initiation.fit_logistic`, which has its own tests).
 
 Shapes: ``A`` primitive actions, ``O`` options (``max_options``), ``C = A + O`` top-level
 choices, ``F`` top-level features, ``G`` option features, ``H`` classifier features, ``d``
@@ -64,21 +78,22 @@ from numba import njit
 
 from datlan.agents.initiation import InitiationConfig, fit_logistic, initiation_logit
 from datlan.agents.runner import Evaluation, LearningCurve, Trajectory, evaluate
-from datlan.agents.options import (  # the engine's primitives: one numerics for every learner
+from datlan.agents.options import (  # the engine: one loop and one numerics for every learner
+    _cached_values,
     _dot,
-    _epsilon_greedy_choice,
     _first_max,
-    _greedy_action,
-    _greedy_choice,
-    _n_best,
+    _fourier,
     _row_dots,
     _scaled_dot,
+    ChainSettings,
+    OptionSet,
+    basis_arrays,
     feature_table,
-    repeat_cycle,
-    smdp_update,
-    state_features,
+    greedy_rollout,
+    run_episodes,
+    single_region,
 )
-from datlan.envs.core import FOURROOM, env_reset, env_scale, env_state_index, env_step, env_success
+from datlan.envs.core import FOURROOM, env_scale, env_state_index
 from datlan.envs.world import World
 from datlan.features.fourier import FourierBasis, FourierConfig, fourier_coefficients, fourier_features
 
@@ -92,8 +107,7 @@ __all__ = [
     "new_chain",
     "task_success",
     "chain_coverage",
-    "scl_episodes",
-    "scl_greedy_rollout",
+    "empty_chain",
     "SkillChaining",
 ]
 
@@ -308,49 +322,96 @@ def _available(chain, inside, n_actions, out):
 
 
 @njit(cache=True)
-def _option_q_step(w, alpha, scale, gamma, psi, action, pseudo, terminal, psi_next, q_next):
-    """One off-policy Q-learning step of an option's ``w`` (A, G); returns the new alpha.
-    ``q_next`` (>= A,) receives ``Q_o(s', .)``."""
-    bound = -_scaled_dot(scale, psi, psi)
-    target = pseudo
-    if not terminal:
-        q = q_next[: w.shape[0]]
-        _row_dots(w, psi_next, q)
-        best = _first_max(q)
-        target += gamma * q[best]
-        if best == action:
-            bound += gamma * _scaled_dot(scale, psi, psi_next)
-    delta = target - _dot(w[action], psi)
-    if bound < 0.0:
-        alpha = min(alpha, -1.0 / bound)
-    step = alpha * delta
-    for i in range(psi.shape[0]):
-        w[action, i] += step * scale[i] * psi[i]
-    return alpha
+def _observe_chain(params, chain, clf_coef, state, x, opt, psi, inside):
+    """Chain mode's part of observing ``s`` (its scaled form ``x`` already written): ``psi``
+    (G,), the option features over the whole state space (``opt.table`` (1, S, G) or computed),
+    and the trained options' memberships ``inside`` (O,) (:func:`_membership`)."""
+    if opt.table.shape[0] > 0:
+        row = env_state_index(params, state)
+        for i in range(psi.shape[0]):
+            psi[i] = opt.table[0, row, i]
+    else:
+        _fourier(opt.coefficients, opt.repeats, x, psi)
+    _membership(chain, clf_coef, x, inside)
 
 
 @njit(cache=True)
-def _intra_option_values(
+def _update_chain_options(
+    chain, scale_opt, gamma, bonus, running, action, reward, success, done, inside, inside2, psi, psi2,
+    cache_q, cache_stamp, tick,
+):
+    """One off-policy Q-learning step of the gestating option, the running one and every
+    trained option whose initiation set holds ``s``: pseudo-reward ``r``, plus ``bonus`` on
+    reaching an intermediate target; no bootstrap on reaching the target or at the episode's
+    end; no clipping. As the engine's :func:`~datlan.agents.options._update_options`, an
+    option's ``Q_o(s, a)`` is read from ``cache_q`` when valid, and its values at ``s'``,
+    computed for the bootstrap, are kept for step ``tick + 1``."""
+    slot, next_slot = tick & 1, (tick + 1) & 1
+    psi_sq = 0.0  # sum sigma psi psi, the same for every option: computed at the first
+    first = True
+    for o in range(chain.n_created[0]):
+        if not (chain.status[o] == GESTATING or inside[o] or o == running):
+            continue
+        if first:
+            psi_sq = _scaled_dot(scale_opt, psi, psi)
+            first = False
+        w = chain.weights[o]
+        reached = _reached(chain, o, success, done, inside2)
+        terminal = reached or done
+        bound = -psi_sq
+        target = reward + (bonus if reached and chain.target[o] >= 0 else 0.0)
+        q2 = cache_q[next_slot, o]  # (A,) the option's values at s'
+        if not terminal:
+            _row_dots(w, psi2, q2)
+            best = _first_max(q2)
+            target += gamma * q2[best]
+            if best == action:
+                bound += gamma * _scaled_dot(scale_opt, psi, psi2)
+        q_sa = cache_q[slot, o, action] if cache_stamp[slot, o] == tick else _dot(w[action], psi)
+        delta = target - q_sa
+        if bound < 0.0:
+            chain.alpha[o] = min(chain.alpha[o], -1.0 / bound)
+        step = chain.alpha[o] * delta
+        if not terminal:
+            total = 0.0
+            for i in range(psi.shape[0]):
+                w[action, i] += step * scale_opt[i] * psi[i]
+                total += w[action, i] * psi2[i]
+            q2[action] = total
+            cache_stamp[next_slot, o] = tick + 1
+        else:
+            for i in range(psi.shape[0]):
+                w[action, i] += step * scale_opt[i] * psi[i]
+
+
+@njit(cache=True)
+def _chain_intra_option_values(
     chain, top_w, top_alpha, scale_top, gamma, n_actions, running, inside, inside2,
-    action, reward, success, done, phi, phi2, psi, avail2, n_avail2, q_act,
+    action, reward, success, done, phi, phi2, psi, avail2, n_avail2, cache_q, cache_stamp, tick,
 ):
     """Intra-option value learning (Sutton, Precup & Singh 1999) of the top level: every
-    trained option other than the running one, available in ``s``, whose greedy action there
-    is ``action``, moves ``Q(s, o)`` toward ``r + gamma U(s', o)``; ``U = Q(s', o)`` while
-    ``o`` continues, the best choice available in ``s'`` once it has reached its target, 0 at
-    the end of the episode."""
+    trained option other than the running one, available in ``s``, whose first greedy action
+    there is ``action`` (its values at ``s``:
+    :func:`~datlan.agents.options._cached_values`), moves ``Q(s, o)`` toward ``r + gamma
+    U(s', o)``; ``U = Q(s', o)`` while ``o`` continues, the best choice available in ``s'``
+    once it has reached its target (recomputed per option: an earlier option's updated row
+    may be one of those choices), 0 at the end of the episode."""
+    phi_sq = 0.0  # sum sigma phi phi, the same for every option: computed at the first
+    first = True
     for o in range(chain.n_created[0]):
         if o == running or not inside[o]:
             continue
         k = chain.target[o]
         if k >= 0 and inside[k]:
             continue
-        q = q_act[: chain.weights.shape[1]]
-        _row_dots(chain.weights[o], psi, q)
+        q = _cached_values(chain.weights[o], psi, cache_q, cache_stamp, o, tick)
         if _first_max(q) != action:  # the first greedy action (no tie draw: a consistency test)
             continue
+        if first:
+            phi_sq = _scaled_dot(scale_top, phi, phi)
+            first = False
         row = n_actions + o
-        bound = -_scaled_dot(scale_top, phi, phi)
+        bound = -phi_sq
         target = reward
         if not done:
             if _reached(chain, o, success, done, inside2):
@@ -471,255 +532,80 @@ def _harvest(chain, g, trail, trail_start, trail_len, window):
 
 
 # ----------------------------------------------------------------------------------------
-# The compiled learner
+# The chain's hooks in the engine's episode loop (datlan.agents.options.run_episodes)
 # ----------------------------------------------------------------------------------------
 
 
 @njit(cache=True)
-def scl_episodes(
-    params, chain, top_w, top_alpha, coef_top, scale_top, table_top,
-    coef_opt, scale_opt, table_opt, clf_coef,
-    gamma, lam, epsilon, bonus, timeout, gestation_hits, window, negative_window, coverage_goal,
-    intra_option, l2, max_iter, tol, n_episodes, rng,
-    out_returns, out_steps, out_option_steps, out_n_trained, out_coverage, out_success,
-):
-    """Learn for ``n_episodes`` episodes (module docstring), updating arrays in place.
-
-    Parameters
-    ----------
-    params : EnvParams
-    chain : Chain
-    top_w : (C, F) float64; top_alpha : (1,) float64
-    coef_top, coef_opt, clf_coef : (F, d'), (G, d'), (H, d') Fourier coefficients
-    scale_top, scale_opt : (F,), (G,) per-feature ``1 / ||c_i||``
-    table_top, table_opt : (S, F), (S, G) feature tables, or (0, .) to compute
-    out_returns : (E,) float64; out_steps, out_option_steps, out_n_trained : (E,) int64;
-    out_coverage : (E,) float64
-        Return, primitive steps, steps inside options, trained options and coverage at the
-        end of each episode.
-    out_success : (E,) bool
-        The episode ended in success (``env_success``: the goal, a victory).
-    """
-    n_actions = params.n_actions
-    n_options = chain.status.shape[0]
-    n_choices = n_actions + n_options
-    n_top = coef_top.shape[0]
-    n_opt = coef_opt.shape[0]
-    dx = params.feature_dims.shape[0]
-    state = np.empty(params.state_dim)
-    state2 = np.empty(params.state_dim)
-    x = np.empty(dx)
-    x2 = np.empty(dx)
-    x0 = np.empty(dx)
-    phi = np.empty(n_top)
-    phi2 = np.empty(n_top)
-    phi0 = np.empty(n_top)
-    psi = np.empty(n_opt)
-    psi2 = np.empty(n_opt)
-    inside = np.zeros(n_options, dtype=np.bool_)
-    inside2 = np.zeros(n_options, dtype=np.bool_)
-    trace = np.zeros((n_choices, n_top))  # (C, F)
-    avail = np.empty(n_choices, dtype=np.int64)
-    avail2 = np.empty(n_choices, dtype=np.int64)
-    q_buf = np.empty(n_choices)
-    q_act = np.empty(n_actions)  # an option's values Q_o(s, .)
-    traced = np.zeros(n_choices, dtype=np.bool_)  # rows of trace that may be non-zero (smdp_update)
-    trail = np.empty((window + negative_window, dx))  # (W, d') ring of the states since the last hit
-    _extend(chain, coverage_goal)
-    for i in range(n_episodes):
-        trace[:, :] = 0.0
-        traced[:] = False
-        env_reset(params, rng, state)
-        state_features(params, coef_top, table_top, state, x, phi)
-        state_features(params, coef_opt, table_opt, state, x, psi)
-        env_scale(params, state, x)
-        _membership(chain, clf_coef, x, inside)
-        trail_start = 0
-        trail_len = 0
-        trail_owner = _trail_owner(chain, inside)
-        n_avail = _available(chain, inside, n_actions, avail)
-        choice = _epsilon_greedy_choice(top_w, phi, avail, n_avail, epsilon, q_buf, rng)
-        t = 0
-        total = 0.0
-        in_options = 0
-        done = False
-        while True:
-            first = choice
-            running = choice - n_actions  # option index, negative for a primitive
-            phi0[:] = phi
-            x0[:] = x
-            ret = 0.0
-            discount = 1.0
-            duration = 0
-            while True:
-                action = choice if running < 0 else _greedy_action(chain.weights[running], psi, q_act, rng)
-                reward, done = env_step(params, state, action, rng, True, state2)
-                t += 1
-                duration += 1
-                total += reward
-                if running >= 0:
-                    in_options += 1
-                success = task_success(params, state2, done)
-                env_scale(params, state2, x2)
-                if table_top.shape[0] == 0 and _same(x2, x):
-                    # s' scales to s (Combat: a missed shot on both sides): its computed
-                    # features and memberships are those of s, bit for bit
-                    phi2[:] = phi
-                    psi2[:] = psi
-                    inside2[:] = inside
-                else:
-                    state_features(params, coef_top, table_top, state2, x2, phi2)
-                    state_features(params, coef_opt, table_opt, state2, x2, psi2)
-                    env_scale(params, state2, x2)
-                    _membership(chain, clf_coef, x2, inside2)
-                if intra_option:
-                    n_avail2 = _available(chain, inside2, n_actions, avail2)
-                    _intra_option_values(
-                        chain, top_w, top_alpha, scale_top, gamma, n_actions, running, inside, inside2,
-                        action, reward, success, done, phi, phi2, psi, avail2, n_avail2, q_act,
-                    )
-                # Option policies, off policy.
-                for o in range(chain.n_created[0]):
-                    if chain.status[o] == GESTATING or inside[o] or o == running:
-                        reached = _reached(chain, o, success, done, inside2)
-                        pseudo = reward + (bonus if reached and chain.target[o] >= 0 else 0.0)
-                        chain.alpha[o] = _option_q_step(
-                            chain.weights[o], chain.alpha[o], scale_opt, gamma, psi, action, pseudo, reached or done, psi2, q_act
-                        )
-                # Gestation: the trail of this episode's states, until it first enters the target.
-                g = trail_owner
-                if g >= 0 and g == _gestating(chain):
-                    slots = trail.shape[0]
-                    trail[(trail_start + trail_len) % slots] = x
-                    if trail_len < slots:
-                        trail_len += 1
-                    else:
-                        trail_start = (trail_start + 1) % slots
-                    if _reached(chain, g, success, done, inside2):
-                        _harvest(chain, g, trail, trail_start, trail_len, window)
-                        trail_owner = -1
-                        chain.hits[g] += 1
-                        if chain.hits[g] >= gestation_hits:
-                            _train(chain, g, top_w, n_actions, coef_top, clf_coef, l2, max_iter, tol)
-                            chain.coverage[0] = chain_coverage(params, chain, clf_coef)
-                            _extend(chain, coverage_goal)
-                            _membership(chain, clf_coef, x2, inside2)
-                ret += discount * reward
-                discount *= gamma
-                stop = done or t >= params.max_steps or running < 0
-                if running >= 0:
-                    if _reached(chain, running, success, done, inside2):
-                        stop = True
-                    elif done or duration >= timeout:
-                        stop = True
-                        chain.failures[running] += 1
-                        _add_negative(chain, running, x0)
-                        _refit(chain, running, clf_coef, l2, max_iter, tol)
-                        chain.coverage[0] = chain_coverage(params, chain, clf_coef)
-                        _extend(chain, coverage_goal)
-                        _membership(chain, clf_coef, x2, inside2)
-                state, state2 = state2, state
-                x, x2 = x2, x
-                phi, phi2 = phi2, phi
-                psi, psi2 = psi2, psi
-                inside, inside2 = inside2, inside
-                if stop:
-                    break
-            # SMDP SARSA(lambda); at the cap the update still bootstraps (a truncation).
-            next_q = 0.0
-            if not done:
-                n_avail = _available(chain, inside, n_actions, avail)
-                choice = _epsilon_greedy_choice(top_w, phi, avail, n_avail, epsilon, q_buf, rng)
-                next_q = _dot(top_w[choice], phi)
-            smdp_update(top_w, top_alpha, trace, traced, scale_top, first, phi0, ret, discount, next_q, choice, phi, done, lam)
-            if done or t >= params.max_steps:
-                break
-        out_returns[i] = total
-        out_steps[i] = t
-        out_option_steps[i] = in_options
-        out_success[i] = done and env_success(params, state)  # the step's swap put s' in state
-        n_trained = 0
-        for o in range(n_options):
-            if chain.status[o] == TRAINED:
-                n_trained += 1
-        out_n_trained[i] = n_trained
-        out_coverage[i] = chain.coverage[0]
+def _start_episode(chain, inside, trail_state):
+    """A new episode: an empty trail (``trail_state`` (3,): oldest slot, length, owner), owned
+    by the gestating option when the episode starts outside its target."""
+    trail_state[0] = 0
+    trail_state[1] = 0
+    trail_state[2] = _trail_owner(chain, inside)
 
 
 @njit(cache=True)
-def scl_greedy_rollout(
-    params, chain, top_w, coef_top, table_top, coef_opt, table_opt, clf_coef, timeout,
-    start, max_steps, rng, noise, out_states, out_actions, out_rewards, out_choices, closed_form,
-):
-    """A greedy episode (no learning, the chain frozen) from ``start``.
+def _gestation_step(params, chain, trail, trail_state, x, x2, success, done, inside2, top_w, n_actions, coef_top,
+                    clf_coef, settings):
+    """After a step from ``x`` (scaled ``s``): the gestating option's trail (:func:`_start_episode`),
+    and on a hit its examples (:func:`_harvest`); after ``gestation_hits`` hits it is trained
+    (:func:`_train`), the coverage recomputed, the chain extended and ``inside2`` refreshed."""
+    g = trail_state[2]
+    if g < 0 or g != _gestating(chain):
+        return
+    slots = trail.shape[0]
+    trail[(trail_state[0] + trail_state[1]) % slots] = x
+    if trail_state[1] < slots:
+        trail_state[1] += 1
+    else:
+        trail_state[0] = (trail_state[0] + 1) % slots
+    if _reached(chain, g, success, done, inside2):
+        _harvest(chain, g, trail, trail_state[0], trail_state[1], settings.positive_window)
+        trail_state[2] = -1
+        chain.hits[g] += 1
+        if chain.hits[g] >= settings.gestation_hits:
+            _train(chain, g, top_w, n_actions, coef_top, clf_coef, settings.l2, settings.max_iter, settings.tol)
+            chain.coverage[0] = chain_coverage(params, chain, clf_coef)
+            _extend(chain, settings.coverage)
+            _membership(chain, clf_coef, x2, inside2)
 
-    Fills ``out_states`` (max_steps + 1, d) and ``out_actions``, ``out_rewards``,
-    ``out_choices`` (max_steps,) with the primitive action, reward and running choice of each
-    step; returns ``(T, done, closed_from)``.
 
-    ``closed_form`` (Four Room only: deterministic moves that draw nothing): at a top-level
-    decision everything that follows (the choice, the option's actions, its end by target,
-    timeout or episode end) is a function of the state alone, unless a tie draws from ``rng``.
-    A decision in the state of an earlier decision at step ``j``, with no tie drawn since,
-    starts a cycle that repeats to the cap: steps ``closed_from = t .. max_steps - 1`` are
-    filled by repeating steps ``j .. t - 1`` (:func:`datlan.agents.sarsa.repeat_cycle`) instead
-    of being run (``closed_from = -1``: the episode ran to its end). The arrays, ``(T, done)``
-    and the generator's state are those of the full run (tests/agents/test_scl.py).
-    """
-    n_actions = params.n_actions
-    n_options = chain.status.shape[0]
-    x = np.empty(params.feature_dims.shape[0])
-    phi = np.empty(coef_top.shape[0])
-    psi = np.empty(coef_opt.shape[0])
-    inside = np.zeros(n_options, dtype=np.bool_)
-    avail = np.empty(n_actions + n_options, dtype=np.int64)
-    q_buf = np.empty(n_actions + n_options)
-    loops = closed_form and params.kind == FOURROOM
-    seen = np.full(params.walls.size * params.n_headings if loops else 0, -1, dtype=np.int64)  # last decision step
-    ties_before = np.empty(max_steps + 1 if loops else 0, dtype=np.int64)  # ties drawn before step t
-    ties = 0
-    out_states[0] = start
-    t = 0
-    done = False
-    while t < max_steps and not done:
-        if loops:
-            index = env_state_index(params, out_states[t])
-            first = seen[index]
-            if first >= 0 and ties_before[first] == ties:
-                repeat_cycle(first, t, max_steps, out_states, out_actions, out_rewards)
-                for m in range(t, max_steps):
-                    out_choices[m] = out_choices[m - (t - first)]
-                return max_steps, False, t
-            seen[index] = t
-            ties_before[t] = ties
-        state_features(params, coef_top, table_top, out_states[t], x, phi)
-        env_scale(params, out_states[t], x)
-        _membership(chain, clf_coef, x, inside)
-        n_avail = _available(chain, inside, n_actions, avail)
-        choice = _greedy_choice(top_w, phi, avail, n_avail, q_buf, rng)
-        ties += _n_best(q_buf, n_avail) > 1
-        running = choice - n_actions
-        duration = 0
-        while True:
-            if running < 0:
-                action = choice
-            else:
-                state_features(params, coef_opt, table_opt, out_states[t], x, psi)
-                action = _greedy_action(chain.weights[running], psi, q_buf, rng)
-                ties += _n_best(q_buf, n_actions) > 1
-            reward, done = env_step(params, out_states[t], action, rng, noise, out_states[t + 1])
-            out_actions[t] = action
-            out_rewards[t] = reward
-            out_choices[t] = choice
-            t += 1
-            duration += 1
-            if done or t >= max_steps or running < 0 or duration >= timeout:
-                break
-            env_scale(params, out_states[t], x)
-            _membership(chain, clf_coef, x, inside)
-            if _reached(chain, running, False, False, inside):
-                break
-    return t, done, -1
+@njit(cache=True)
+def _option_ends(params, chain, running, success, done, duration, timeout, x0, x2, inside2, clf_coef, settings):
+    """Whether the running option ends after this step: it reached its target, or failed (not
+    there after ``timeout`` steps, or the episode ended elsewhere). A failure adds its start
+    ``x0`` as a negative example, refits the classifier, recomputes the coverage, may extend
+    the chain and refreshes ``inside2``."""
+    if _reached(chain, running, success, done, inside2):
+        return True
+    if done or duration >= timeout:
+        chain.failures[running] += 1
+        _add_negative(chain, running, x0)
+        _refit(chain, running, clf_coef, settings.l2, settings.max_iter, settings.tol)
+        chain.coverage[0] = chain_coverage(params, chain, clf_coef)
+        _extend(chain, settings.coverage)
+        _membership(chain, clf_coef, x2, inside2)
+        return True
+    return False
+
+
+@njit(cache=True)
+def _n_trained(chain):
+    n = 0
+    for o in range(chain.status.shape[0]):
+        if chain.status[o] == TRAINED:
+            n += 1
+    return n
+
+
+def empty_chain(n_actions: int, n_option_features: int, d: int) -> Chain:
+    """A chain with no option slots: what region options (GSL, DATL_AN) and SARSA pass to the
+    engine, with the types of a real chain so that one compiled kernel serves every model."""
+    none = np.zeros(0, dtype=np.int64)
+    return Chain(none, none.copy(), none.copy(), np.zeros((0, n_actions, n_option_features)), np.zeros(0),
+                 np.zeros((0, 1)), np.zeros((0, 1, d)), none.copy(), np.zeros((0, 1, d)), none.copy(), none.copy(),
+                 np.zeros(1, dtype=np.int64), np.zeros(1), none.copy())
 
 
 class SkillChaining:
@@ -768,8 +654,15 @@ class SkillChaining:
         self.option_basis_ = FourierBasis.from_config(d, cfg.option_fourier)
         init = cfg.initiation
         self.clf_coefficients_ = fourier_coefficients(d, init.order, min(init.max_nonzero, d))  # (H, d')
-        self.top_table_ = feature_table(env, self.top_basis_)
-        self.option_table_ = feature_table(env, self.option_basis_)
+        self.top_table_ = feature_table(env, self.top_basis_)  # (S, F), or (0, F) to compute
+        self.option_table_ = feature_table(env, self.option_basis_)  # (S, G), or (0, G)
+        # the engine's view: one region (every state), the option features over the whole state
+        # space as the one region's slice (1, S, G), no region options
+        self.lookup_ = single_region(env)
+        self.top_arrays_ = basis_arrays(self.top_basis_, self.top_table_)
+        option_slices = self.option_table_[None] if len(self.option_table_) else np.zeros((0, 0, self.option_basis_.n_features))
+        self.option_arrays_ = basis_arrays(self.option_basis_, option_slices)
+        self.no_options_ = OptionSet.empty(env.n_actions, self.option_basis_.n_features)
         self.chain_ = new_chain(cfg, env.n_actions, self.option_basis_.n_features, len(self.clf_coefficients_), d)
         self.top_weights_ = np.zeros((env.n_actions + cfg.max_options, self.top_basis_.n_features))  # (C, F)
         self.top_alpha_ = np.array([float(cfg.alpha)])
@@ -782,21 +675,17 @@ class SkillChaining:
         """Learn ``n_episodes`` more episodes (continuing from earlier calls on the same env)."""
         self._setup(env)
         cfg = self.config
-        init = cfg.initiation
         returns = np.empty(n_episodes)  # (E,)
         steps = np.empty(n_episodes, dtype=np.int64)  # (E,)
         option_steps = np.empty(n_episodes, dtype=np.int64)  # (E,)
         n_trained = np.empty(n_episodes, dtype=np.int64)  # (E,)
         coverage = np.empty(n_episodes)  # (E,)
         success = np.empty(n_episodes, dtype=np.bool_)  # (E,)
-        scl_episodes(
-            env.params, self.chain_, self.top_weights_, self.top_alpha_,
-            self.top_basis_.coefficients_, self.top_basis_.alpha_scale_, self.top_table_,
-            self.option_basis_.coefficients_, self.option_basis_.alpha_scale_, self.option_table_,
-            self.clf_coefficients_, cfg.gamma, cfg.lam, cfg.epsilon, cfg.subgoal_bonus,
-            cfg.option_timeout, cfg.gestation_hits, cfg.positive_window, cfg.negative_window,
-            cfg.coverage, cfg.intra_option, init.l2, init.max_iter, init.tol, n_episodes, rng,
-            returns, steps, option_steps, n_trained, coverage, success,
+        run_episodes(
+            env.params, self.lookup_, self.no_options_, self.top_weights_, self.top_alpha_, self.top_arrays_,
+            self.option_arrays_, cfg.gamma, cfg.lam, cfg.epsilon, cfg.gamma, cfg.subgoal_bonus, cfg.option_timeout,
+            False, 0, n_episodes, rng, returns, steps, option_steps, success,
+            self.chain_, self.clf_coefficients_, self.chain_settings(), n_trained, coverage,
         )
         self.n_trained_ = np.concatenate([self.n_trained_, n_trained])
         self.coverage_ = np.concatenate([self.coverage_, coverage])
@@ -820,13 +709,27 @@ class SkillChaining:
         actions = np.empty(cap, dtype=np.int64)
         rewards = np.empty(cap)
         choices = np.empty(cap, dtype=np.int64)
-        n, done, _ = scl_greedy_rollout(
-            env.params, self.chain_, self.top_weights_, self.top_basis_.coefficients_, self.top_table_,
-            self.option_basis_.coefficients_, self.option_table_, self.clf_coefficients_,
-            self.config.option_timeout, np.asarray(start, dtype=np.float64), cap, rng, noise,
-            states, actions, rewards, choices, closed_form,
-        )
+        n, done, _ = self.greedy_episode(env, start, rng, noise, cap, closed_form, states, actions, rewards, choices)
         return Trajectory(states[: n + 1].copy(), actions[:n].copy(), rewards[:n].copy(), bool(done))
+
+    def chain_settings(self) -> ChainSettings:
+        """What the engine's loop reads of this config (:class:`~datlan.agents.options.ChainSettings`)."""
+        cfg, init = self.config, self.config.initiation
+        return ChainSettings(True, int(cfg.gestation_hits), int(cfg.positive_window), int(cfg.negative_window),
+                             float(cfg.coverage), bool(cfg.intra_option), float(init.l2), int(init.max_iter),
+                             float(init.tol))
+
+    def greedy_episode(self, env: World, start: np.ndarray, rng: np.random.Generator, noise: bool, max_steps: int,
+                       closed_form: bool, out_states: np.ndarray, out_actions: np.ndarray, out_rewards: np.ndarray,
+                       out_choices: np.ndarray) -> tuple[int, bool, int]:
+        """The engine's :func:`~datlan.agents.options.greedy_rollout` of the frozen chain into
+        the given arrays (``max_steps + 1``, d) and (``max_steps``,); returns ``(T, done, closed_from)``."""
+        return greedy_rollout(
+            env.params, self.lookup_, self.no_options_, self.top_weights_, self.top_arrays_, self.option_arrays_,
+            self.config.option_timeout, False, 0, np.asarray(start, dtype=np.float64), max_steps, rng, noise,
+            out_states, out_actions, out_rewards, out_choices, closed_form, self.chain_, self.clf_coefficients_,
+            self.chain_settings(),
+        )
 
     def evaluate(self, env: World, rng: np.random.Generator) -> Evaluation:
         """Greedy episodes from every ``env.eval_starts`` row, noise off (:func:`~datlan.agents.runner.evaluate`)."""

@@ -311,7 +311,7 @@ def test_a_run_in_two_calls_learns_what_one_call_learns():
 def _rollouts(engine, top, options, starts, seed, episode, cap):
     """Closed-form and full greedy episodes from ``starts`` (one generator each, as an
     evaluation runs them): asserts they agree and returns where each closed form began."""
-    from datlan.agents.options import greedy_rollout
+    from datlan.agents.options import NO_CHAIN, greedy_rollout
 
     fast_rng, full_rng = np.random.default_rng(seed), np.random.default_rng(seed)
     began = []
@@ -323,7 +323,7 @@ def _rollouts(engine, top, options, starts, seed, episode, cap):
             n, done, closed_from = greedy_rollout(
                 engine.world.params, engine.lookup, options, top.weights, engine.top_arrays_, engine.option_arrays_,
                 engine.config.max_option_steps, engine.config.interrupt, episode, np.asarray(start, dtype=np.float64),
-                cap, rng, False, states, actions, rewards, choices, closed_form)
+                cap, rng, False, states, actions, rewards, choices, closed_form, *engine.no_chain(), NO_CHAIN)
             runs.append(((n, done), states[: n + 1], actions[:n], rewards[:n], choices[:n], closed_from))
         (fast, full) = runs
         assert fast[0] == full[0] and full[-1] == -1

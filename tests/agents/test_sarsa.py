@@ -12,7 +12,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from datlan.agents import SarsaConfig, SarsaLambda, explore, feature_table
-from datlan.agents.options import _greedy_choice, greedy_rollout, smdp_update
+from datlan.agents.options import NO_CHAIN, _greedy_choice, greedy_rollout, smdp_update
 from datlan.agents.reference import sarsa_plain, sarsa_rollout_plain
 from datlan.envs import shortest_path_lengths
 from datlan.features import FourierBasis
@@ -198,7 +198,7 @@ def rollout(agent, env, start, rng, closed_form, cap):
     n, done, closed_from = greedy_rollout(env.params, e.lookup, agent.options_, agent.weights_, e.top_arrays_,
                                           e.option_arrays_, e.config.max_option_steps, e.config.interrupt, 0,
                                           np.asarray(start, dtype=np.float64), cap, rng, False, states, actions, rewards,
-                                          np.empty(cap, dtype=np.int64), closed_form)
+                                          np.empty(cap, dtype=np.int64), closed_form, *e.no_chain(), NO_CHAIN)
     return (n, done, states[: n + 1], actions[:n], rewards[:n]), closed_from
 
 

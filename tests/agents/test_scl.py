@@ -26,7 +26,6 @@ from datlan.agents.scl import (
     _harvest,
     _reached,
     new_chain,
-    scl_greedy_rollout,
     task_success,
 )
 from datlan.agents.reference import scl_plain, scl_rollout_plain
@@ -167,12 +166,33 @@ def test_fast_kernel_equals_plain_reference_bit_for_bit(name, overrides, n_episo
     assert fast_rng.bit_generator.state == plain_rng.bit_generator.state
 
 
+# The engine's chain mode with other settings: no intra-option value learning (its branch of the
+# loop), a short timeout (failures and refits: seed 0 has four).
+@settings(max_examples=2, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1))
+def test_chain_mode_without_intra_option_learning_equals_plain_reference(seed):
+    env = world("game1")
+    config = SclConfig(intra_option=False, option_timeout=10)
+    agent = SkillChaining(config)
+    fast_rng, plain_rng = make_rng(seed, "scl", "game1"), make_rng(seed, "scl", "game1")
+    curve = agent.learn(env, 30, fast_rng)
+    plain = scl_plain(env, config, 30, plain_rng)
+    assert np.array_equal(curve.steps, plain["steps"]) and np.array_equal(curve.returns, plain["returns"])
+    for field in ("status", "failures", "weights", "clf_weights", "alpha", "n_pos", "n_neg"):
+        assert np.array_equal(getattr(agent.chain_, field), getattr(plain["chain"], field)), field
+    assert np.array_equal(agent.top_weights_, plain["top_weights"])
+    assert fast_rng.bit_generator.state == plain_rng.bit_generator.state
+
+
 def test_the_compared_runs_train_options():
     """The comparison above covers trained options: seed 0 trains one within its episodes."""
     for name, overrides, n_episodes in (("classic", ("max_steps=300",), 13), ("game1", (), 40)):
         agent = SkillChaining()
         agent.learn(world(name, *overrides), n_episodes, make_rng(0, "scl", name))
         assert agent.n_trained_.max() >= 1, name
+    agent = SkillChaining(SclConfig(intra_option=False, option_timeout=10))
+    agent.learn(world("game1"), 30, make_rng(0, "scl", "game1"))
+    assert agent.n_trained_.max() >= 1 and agent.chain_.failures.sum() >= 1
 
 
 def test_rollout_of_a_trained_option_equals_plain_reference_with_ties():
@@ -201,11 +221,8 @@ def rollouts(agent, env, starts, seed, cap):
         for rng, closed_form in ((fast_rng, True), (full_rng, False)):
             states, actions = np.empty((cap + 1, env.state_dim)), np.empty(cap, dtype=np.int64)
             rewards, choices = np.empty(cap), np.empty(cap, dtype=np.int64)
-            n, done, closed_from = scl_greedy_rollout(
-                env.params, agent.chain_, agent.top_weights_, agent.top_basis_.coefficients_, agent.top_table_,
-                agent.option_basis_.coefficients_, agent.option_table_, agent.clf_coefficients_,
-                agent.config.option_timeout, np.asarray(start, dtype=np.float64), cap, rng, False,
-                states, actions, rewards, choices, closed_form)
+            n, done, closed_from = agent.greedy_episode(env, start, rng, False, cap, closed_form,
+                                                        states, actions, rewards, choices)
             runs.append(((n, done), states[: n + 1], actions[:n], rewards[:n], choices[:n], closed_from))
         fast, full = runs
         assert fast[0] == full[0] and full[-1] == -1
