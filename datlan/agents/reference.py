@@ -8,10 +8,17 @@ same random draws in the same order, so that the tests can compare them on any s
   GSL and DATL_AN learn through it.
 - :func:`sarsa_plain`: SARSA(lambda) (:meth:`datlan.agents.sarsa.SarsaLambda.learn`), the
   engine with no options.
-- :func:`scl_plain`: skill chaining (:func:`datlan.agents.scl.scl_episodes`).
+- :func:`scl_plain`: skill chaining (:meth:`datlan.agents.scl.SkillChaining.learn`, the
+  engine's :func:`~datlan.agents.options.run_episodes` in chain mode).
 - :func:`engine_rollout_plain`, :func:`scl_rollout_plain`: the greedy episodes that produce
-  every evaluation number (:func:`datlan.agents.options.greedy_rollout`, also SARSA's, and
-  :func:`datlan.agents.scl.scl_greedy_rollout`), run step by step to their end.
+  every evaluation number (:func:`datlan.agents.options.greedy_rollout`, for every agent), run
+  step by step to their end.
+
+As the engine has one episode loop and one greedy episode, so has this module:
+:func:`_episodes` and :func:`_rollout`, each taking the option model's hooks, :class:`_Regions`
+(region options; none for SARSA) or :class:`_Chain` (skill chaining's options, at the
+engine's four hook points: docs/scl.md, "On the engine"). The functions above are thin calls
+of those two.
 
 One numerics convention (docs/method.md, Learners): every dot product is one left-to-right
 sum over the features in their order, ``((w_0 f_0 + w_1 f_1) + w_2 f_2) + ...``, with no fused
@@ -133,12 +140,26 @@ def _vote_plain(x: np.ndarray, lookup: RegionLookup) -> int:
     return int(best)
 
 
-class _Plain:
-    """The pieces of the plain reference: observation, choice and the three updates."""
+class _Regions:
+    """The hooks of region options (GSL, DATL_AN; none: SARSA) in the shared plain loops
+    (:func:`_episodes`, :func:`_rollout`): an observation is ``(phi, psi, region)``."""
 
     def __init__(self, engine: Engine, options: OptionSet, top: TopLevel, rng: np.random.Generator):
         self.e, self.o, self.top, self.rng = engine, options, top, rng
         self.n_actions = engine.world.n_actions
+        self.weights = options.weights  # (O, A, G)
+        self.max_option_steps = engine.config.max_option_steps
+
+    def start_episode(self, episode):
+        """Options that become selectable now get their initial top-level value."""
+        w = self.top.weights
+        for o in np.flatnonzero(self.o.selectable_from == episode):
+            if not np.isnan(self.o.initial_value[o]):
+                w[self.n_actions + o] = 0.0
+                w[self.n_actions + o, 0] = self.o.initial_value[o]
+
+    def begin(self, obs):
+        pass
 
     def observe(self, state):
         x = self.e.world.scale(state)
@@ -151,8 +172,8 @@ class _Plain:
         psi = features(self.e.option_basis, np.clip((x - low) / (high - low), 0.0, 1.0))
         return phi, psi, region
 
-    def available(self, region, episode):
-        mine = np.flatnonzero((self.o.source == region) & (self.o.selectable_from <= episode))
+    def available(self, obs, episode):
+        mine = np.flatnonzero((self.o.source == obs[2]) & (self.o.selectable_from <= episode))
         return np.concatenate([np.arange(self.n_actions), self.n_actions + mine])
 
     def greedy(self, q, items):
@@ -164,6 +185,25 @@ class _Plain:
         if self.rng.random() < epsilon:
             return int(avail[self.rng.integers(0, len(avail))])
         return self.greedy(rows_dot(self.top.weights[avail], phi), avail)
+
+    def learn(self, episode, running, obs, action, reward, done, obs2, state2, duration, obs0):
+        """The step's updates (intra-option values, option policies); returns whether the
+        running choice ends here, and ``obs2``."""
+        (phi, psi, region), (phi2, psi2, region2) = obs, obs2
+        avail2 = self.available(obs2, episode)
+        self.intra_option_values(episode, running, region, action, reward, done, region2, phi, phi2, psi, avail2)
+        self.update_options(region, action, reward, done, region2, psi, psi2)
+        return running < 0 or region2 != region or duration >= self.max_option_steps, obs2
+
+    def interrupts(self, first, obs, episode):
+        """An interruption (``interrupt``): another available choice is worth more than ``first``."""
+        if not self.e.config.interrupt:
+            return False
+        q = rows_dot(self.top.weights[self.available(obs, episode)], obs[0])
+        return dot(self.top.weights[first], obs[0]) < q.max()
+
+    def rollout_ends(self, running, obs0, obs, duration):
+        return obs[2] != obs0[2] or duration >= self.max_option_steps
 
     def update_options(self, region, action, reward, done, next_region, psi, psi2):
         cfg, sigma = self.e.config, self.e.option_basis.alpha_scale_
@@ -206,71 +246,273 @@ class _Plain:
             w[row] += self.top.alpha[0] * delta * sigma * phi
 
 
-def run_episodes_plain(engine: Engine, top: TopLevel, options: OptionSet, rng: np.random.Generator, *,
-                       first_episode: int, n_episodes: int, epsilon: float | None = None, max_steps: int | None = None):
-    """Plain per-step reference of :meth:`Engine.run` (same updates, same draws in the same order);
-    returns ``returns``, ``steps`` and ``option_steps`` (E,)."""
-    cfg, world = engine.config, engine.world
-    cap = world.max_steps if max_steps is None else int(max_steps)
-    eps = cfg.epsilon if epsilon is None else float(epsilon)
-    p = _Plain(engine, options, top, rng)
-    n_actions, sigma, w = world.n_actions, engine.top_basis.alpha_scale_, top.weights
+class _Chain(_Regions):
+    """The hooks of skill chaining's options (:mod:`datlan.agents.scl`) in the same loops, on a
+    set-up agent's arrays (updated in place): an observation is ``(phi, psi, (x, inside))``,
+    ``inside`` (O,) the trained options whose classifier accepts ``s``."""
+
+    def __init__(self, agent: SkillChaining, env: World, top: TopLevel, rng: np.random.Generator):
+        self.agent, self.env, self.top, self.rng = agent, env, top, rng
+        self.cfg, self.chain = agent.config, agent.chain_
+        self.n_actions, self.n_options = env.n_actions, agent.config.max_options
+        self.weights = self.chain.weights  # (O, A, G)
+        self.max_option_steps = self.cfg.option_timeout
+        self.trail: list[np.ndarray] = []
+        self.owner = -1
+
+    # the chain's bookkeeping (datlan.agents.scl, module docstring)
+
+    def membership(self, x):
+        chain = self.chain
+        logits = rows_dot(chain.clf_weights, kernel_features(self.agent.clf_coefficients_, x))  # (O,)
+        return (logits > 0.0) & (chain.status == TRAINED)
+
+    def success(self, next_state, done):
+        if not done:
+            return False
+        n_enemies = (self.n_actions - 1) // 2  # Combat: 2n + 1 actions; enemy i's HP at 3 + 3 i + 2
+        return self.env.discrete or bool(np.all(next_state[5 : 3 + 3 * n_enemies : 3] <= 0.0))
+
+    def reached(self, o, succ, done, inside_next):
+        k = self.chain.target[o]
+        return succ or (k >= 0 and not done and bool(inside_next[k]))
+
+    def add_negative(self, o, x):
+        chain, slots = self.chain, self.cfg.max_negatives
+        head = chain.neg_head[o]
+        chain.negatives[o, head] = x
+        chain.neg_head[o] = (head + 1) % slots
+        chain.n_neg[o] = min(chain.n_neg[o] + 1, slots)
+
+    def refit(self, o):
+        chain, init = self.chain, self.cfg.initiation
+        examples = np.concatenate([chain.positives[o, : chain.n_pos[o]], chain.negatives[o, : chain.n_neg[o]]])
+        labels = np.arange(len(examples)) < chain.n_pos[o]
+        chain.clf_weights[o] = fit_logistic(kernel_features(self.agent.clf_coefficients_, examples), labels, init.l2,
+                                            init.max_iter, init.tol)
+
+    def coverage(self):
+        starts = kernel_features(self.agent.clf_coefficients_, self.env.scale(self.env.start_states))  # (K, H)
+        logits = np.stack([rows_dot(self.chain.clf_weights, h) for h in starts])  # (K, O)
+        return float(np.mean(np.any((logits > 0.0) & (self.chain.status == TRAINED), axis=1)))
+
+    def gestating(self):
+        n = self.chain.n_created[0]
+        return n - 1 if n > 0 and self.chain.status[n - 1] == GESTATING else -1
+
+    def extend(self):
+        chain, n = self.chain, self.chain.n_created[0]
+        if n >= self.n_options or (n > 0 and chain.status[n - 1] != TRAINED) or (n > 0 and chain.coverage[0] >= self.cfg.coverage):
+            return
+        chain.status[n], chain.target[n] = GESTATING, (GOAL if n == 0 else n - 1)
+        chain.n_created[0] = n + 1
+
+    def train(self, g):
+        chain, w, n_actions = self.chain, self.top.weights, self.n_actions
+        self.refit(g)
+        chain.status[g] = TRAINED
+        rows = [c for c in range(n_actions + self.n_options)
+                if c < n_actions or (chain.status[c - n_actions] == TRAINED and c - n_actions != g)]
+        phis = features(self.agent.top_basis_, chain.positives[g, : chain.n_pos[g]])  # (P, F)
+        w[n_actions + g] = 0.0
+        w[n_actions + g, 0] = max(np.max(rows_dot(w[rows], f)) for f in phis)
+
+    # the hooks
+
+    def start_episode(self, episode):
+        pass
+
+    def begin(self, obs):
+        self.trail = []
+        owner, inside = self.gestating(), obs[2][1]
+        self.owner = -1 if owner >= 0 and self.chain.target[owner] >= 0 and inside[self.chain.target[owner]] else owner
+
+    def observe(self, state):
+        x = self.env.scale(state)
+        return features(self.agent.top_basis_, x), features(self.agent.option_basis_, x), (x, self.membership(x))
+
+    def available(self, obs, episode):
+        inside, chain = obs[2][1], self.chain
+        return np.array(list(range(self.n_actions)) + [
+            self.n_actions + o for o in range(self.n_options)
+            if inside[o] and (chain.target[o] < 0 or not inside[chain.target[o]])], dtype=np.int64)
+
+    def learn(self, episode, running, obs, action, reward, done, obs2, state2, duration, obs0):
+        cfg, chain, w, n_actions = self.cfg, self.chain, self.top.weights, self.n_actions
+        sigma_top, sigma_opt, gamma = self.agent.top_basis_.alpha_scale_, self.agent.option_basis_.alpha_scale_, cfg.gamma
+        (phi, psi, (x, inside)), (phi2, psi2, (x2, inside2)) = obs, obs2
+        succ = self.success(state2, done)
+        if cfg.intra_option:
+            for o in range(chain.n_created[0]):
+                k = chain.target[o]
+                if o == running or not inside[o] or (k >= 0 and inside[k]):
+                    continue
+                if int(np.argmax(rows_dot(chain.weights[o], psi))) != action:
+                    continue
+                row = n_actions + o
+                u, bound = reward, -scaled_dot(sigma_top, phi, phi)
+                if not done:
+                    if self.reached(o, succ, done, inside2):  # as updated by the options before o
+                        u += gamma * max(dot(w[c], phi2) for c in self.available(obs2, episode))
+                    else:
+                        u += gamma * dot(w[row], phi2)
+                        bound += gamma * scaled_dot(sigma_top, phi, phi2)
+                if bound < 0.0:
+                    self.top.alpha[0] = min(self.top.alpha[0], -1.0 / bound)
+                w[row] += self.top.alpha[0] * (u - dot(w[row], phi)) * sigma_top * phi
+        for o in range(chain.n_created[0]):
+            if chain.status[o] == GESTATING or inside[o] or o == running:
+                hit = self.reached(o, succ, done, inside2)
+                pseudo = reward + (cfg.subgoal_bonus if hit and chain.target[o] >= 0 else 0.0)
+                ow = chain.weights[o]
+                bound, target = -scaled_dot(sigma_opt, psi, psi), pseudo
+                if not (hit or done):
+                    q_next = rows_dot(ow, psi2)
+                    best = int(np.argmax(q_next))
+                    target += gamma * q_next[best]
+                    if best == action:
+                        bound += gamma * scaled_dot(sigma_opt, psi, psi2)
+                delta = target - dot(ow[action], psi)
+                if bound < 0.0:
+                    chain.alpha[o] = min(chain.alpha[o], -1.0 / bound)
+                ow[action] += chain.alpha[o] * delta * sigma_opt * psi
+        g = self.owner
+        if g >= 0 and g == self.gestating():
+            self.trail = (self.trail + [x])[-(cfg.positive_window + cfg.negative_window):]
+            if self.reached(g, succ, done, inside2):
+                trail = self.trail
+                n_pos = min(len(trail), cfg.positive_window)
+                for row in trail[: len(trail) - n_pos]:
+                    self.add_negative(g, row)
+                chain.positives[g, chain.n_pos[g] : chain.n_pos[g] + n_pos] = trail[len(trail) - n_pos :]
+                chain.n_pos[g] += n_pos
+                self.owner = -1
+                chain.hits[g] += 1
+                if chain.hits[g] >= cfg.gestation_hits:
+                    self.train(g)
+                    chain.coverage[0] = self.coverage()
+                    self.extend()
+                    inside2 = self.membership(x2)
+        ends = running < 0
+        if running >= 0:
+            if self.reached(running, succ, done, inside2):
+                ends = True
+            elif done or duration >= cfg.option_timeout:
+                ends = True
+                chain.failures[running] += 1
+                self.add_negative(running, obs0[2][0])
+                self.refit(running)
+                chain.coverage[0] = self.coverage()
+                self.extend()
+                inside2 = self.membership(x2)
+        return ends, (phi2, psi2, (x2, inside2))
+
+    def interrupts(self, first, obs, episode):
+        return False
+
+    def rollout_ends(self, running, obs0, obs, duration):
+        target = self.chain.target[running]
+        return duration >= self.max_option_steps or (target >= 0 and bool(obs[2][1][target]))
+
+
+def _episodes(model, world: World, top: TopLevel, rng: np.random.Generator, *, first_episode: int, n_episodes: int,
+              epsilon: float, cap: int, gamma: float, lam: float, sigma: np.ndarray):
+    """The plain episode loop of :func:`datlan.agents.options.run_episodes` for either option
+    model's hooks (:class:`_Regions`, :class:`_Chain`); returns ``returns``, ``steps``,
+    ``option_steps`` (E,)."""
+    n_actions, w = world.n_actions, top.weights
     returns = np.empty(n_episodes)
     steps = np.empty(n_episodes, dtype=np.int64)
     option_steps = np.empty(n_episodes, dtype=np.int64)
     for i in range(n_episodes):
         episode = first_episode + i
-        for o in np.flatnonzero(options.selectable_from == episode):
-            if not np.isnan(options.initial_value[o]):
-                w[n_actions + o] = 0.0
-                w[n_actions + o, 0] = options.initial_value[o]
+        model.start_episode(episode)
         trace = np.zeros_like(w)  # (C, F)
         state = world.reset(rng)
-        phi, psi, region = p.observe(state)
-        avail = p.available(region, episode)
-        choice = p.choose(phi, avail, eps)
+        obs = model.observe(state)
+        model.begin(obs)
+        choice = model.choose(obs[0], model.available(obs, episode), epsilon)
         t, total, in_options, done = 0, 0.0, 0, False
         while True:
-            first, running, phi0 = choice, choice - n_actions, phi
+            first, running, obs0 = choice, choice - n_actions, obs
             ret, discount, duration = 0.0, 1.0, 0
             while True:
-                action = choice if running < 0 else p.greedy(rows_dot(options.weights[running], psi), np.arange(n_actions))
+                action = choice if running < 0 else model.greedy(rows_dot(model.weights[running], obs[1]), np.arange(n_actions))
                 state2, reward, done = world.step(state, action, rng, True)
                 t, duration, total = t + 1, duration + 1, total + reward
                 in_options += running >= 0
-                phi2, psi2, region2 = p.observe(state2)
-                avail2 = p.available(region2, episode)
-                p.intra_option_values(episode, running, region, action, reward, done, region2, phi, phi2, psi, avail2)
-                p.update_options(region, action, reward, done, region2, psi, psi2)
+                ends, obs2 = model.learn(episode, running, obs, action, reward, done, model.observe(state2), state2,
+                                         duration, obs0)
                 ret += discount * reward
-                discount *= cfg.gamma
-                left = region2 != region
-                state, phi, psi, region, avail = state2, phi2, psi2, region2, avail2
-                if done or t >= cap or running < 0 or left or duration >= cfg.max_option_steps:
+                discount *= gamma
+                state, obs = state2, obs2
+                if done or t >= cap or ends:
                     break
-                if cfg.interrupt:
-                    q = rows_dot(w[avail], phi)
-                    if q[avail == first][0] < q.max():
-                        break
+                if model.interrupts(first, obs, episode):
+                    break
             next_q, choice = 0.0, -1
             if not done:
-                choice = p.choose(phi, avail, eps)
-                next_q = dot(w[choice], phi)
-            top.alpha[0] = smdp_update_plain(w, trace, sigma, top.alpha[0], first, phi0, ret, discount, next_q,
-                                             choice, phi, done, cfg.lam)
+                choice = model.choose(obs[0], model.available(obs, episode), epsilon)
+                next_q = dot(w[choice], obs[0])
+            top.alpha[0] = smdp_update_plain(w, trace, sigma, top.alpha[0], first, obs0[0], ret, discount, next_q,
+                                             choice, obs[0], done, lam)
             if done or t >= cap:
                 break
         returns[i], steps[i], option_steps[i] = total, t, in_options
     return returns, steps, option_steps
 
 
+def _rollout(model, world: World, start: np.ndarray, rng: np.random.Generator, *, episode: int, noise: bool,
+             cap: int) -> tuple[Trajectory, np.ndarray]:
+    """The plain greedy episode of :func:`datlan.agents.options.greedy_rollout` for either
+    option model's hooks, run step by step to its end: the trajectory and the running choice
+    of each step (T,)."""
+    n_actions, w = world.n_actions, model.top.weights
+    state = np.asarray(start, dtype=np.float64)
+    states, actions, rewards, choices = [state], [], [], []
+    obs = model.observe(state)
+    done = False
+    while len(actions) < cap and not done:
+        avail = model.available(obs, episode)
+        choice = model.greedy(rows_dot(w[avail], obs[0]), avail)
+        running, obs0, duration = choice - n_actions, obs, 0
+        while True:
+            action = choice if running < 0 else model.greedy(rows_dot(model.weights[running], obs[1]), np.arange(n_actions))
+            state, reward, done = world.step(state, action, rng, noise)
+            states.append(state)
+            actions.append(action)
+            rewards.append(reward)
+            choices.append(choice)
+            duration += 1
+            obs = model.observe(state)
+            if done or len(actions) >= cap or running < 0 or model.rollout_ends(running, obs0, obs, duration):
+                break
+            if model.interrupts(choice, obs, episode):
+                break
+    trajectory = Trajectory(np.array(states).reshape(len(states), -1), np.array(actions, dtype=np.int64),
+                            np.array(rewards, dtype=np.float64), bool(done))
+    return trajectory, np.array(choices, dtype=np.int64)
+
+
+def run_episodes_plain(engine: Engine, top: TopLevel, options: OptionSet, rng: np.random.Generator, *,
+                       first_episode: int, n_episodes: int, epsilon: float | None = None, max_steps: int | None = None):
+    """Plain per-step reference of :meth:`Engine.run` (same updates, same draws in the same order);
+    returns ``returns``, ``steps`` and ``option_steps`` (E,)."""
+    cfg, world = engine.config, engine.world
+    return _episodes(_Regions(engine, options, top, rng), world, top, rng, first_episode=first_episode,
+                     n_episodes=n_episodes, epsilon=cfg.epsilon if epsilon is None else float(epsilon),
+                     cap=world.max_steps if max_steps is None else int(max_steps), gamma=cfg.gamma, lam=cfg.lam,
+                     sigma=engine.top_basis.alpha_scale_)
+
+
 def replay_options_plain(engine: Engine, options: OptionSet, transitions: Transitions, passes: int | None = None) -> None:
     """Plain reference of :meth:`Engine.replay`."""
-    p = _Plain(engine, options, None, None)
+    p = _Regions(engine, options, None, None)
     observed = [(p.observe(s), p.observe(s2)) for s, s2 in zip(transitions.state, transitions.next_state)]
     for _ in range(engine.config.replay_passes if passes is None else int(passes)):
         for ((_, psi, g), (_, psi2, g2)), a, r, d in zip(observed, transitions.action, transitions.reward, transitions.done):
             p.update_options(g, int(a), float(r), bool(d), g2, psi, psi2)
+
 
 def sarsa_plain(agent: SarsaLambda, env: World, n_episodes: int, rng: np.random.Generator):
     """Plain reference of ``agent.learn(env, n_episodes, rng)`` from the agent's current state
@@ -289,36 +531,8 @@ def engine_rollout_plain(engine: Engine, top: TopLevel, options: OptionSet, star
                          episode: int, noise: bool = False, max_steps: int | None = None) -> tuple[Trajectory, np.ndarray]:
     """Plain reference of :meth:`Engine.rollout` (:func:`~datlan.agents.options.greedy_rollout`),
     run step by step to its end: the trajectory and the running choice of each step (T,)."""
-    cfg, world = engine.config, engine.world
-    cap = world.max_steps if max_steps is None else int(max_steps)
-    p = _Plain(engine, options, top, rng)
-    n_actions, w = world.n_actions, top.weights
-    state = np.asarray(start, dtype=np.float64)
-    states, actions, rewards, choices = [state], [], [], []
-    phi, psi, region = p.observe(state)
-    done = False
-    while len(actions) < cap and not done:
-        avail = p.available(region, episode)
-        choice = p.greedy(rows_dot(w[avail], phi), avail)
-        running, start_region, duration = choice - n_actions, region, 0
-        while True:
-            action = choice if running < 0 else p.greedy(rows_dot(options.weights[running], psi), np.arange(n_actions))
-            state, reward, done = world.step(state, action, rng, noise)
-            states.append(state)
-            actions.append(action)
-            rewards.append(reward)
-            choices.append(choice)
-            duration += 1
-            phi, psi, region = p.observe(state)
-            if done or len(actions) >= cap or running < 0 or region != start_region or duration >= cfg.max_option_steps:
-                break
-            if cfg.interrupt:
-                q = rows_dot(w[p.available(region, episode)], phi)
-                if dot(w[choice], phi) < q.max():
-                    break
-    trajectory = Trajectory(np.array(states).reshape(len(states), -1), np.array(actions, dtype=np.int64),
-                            np.array(rewards, dtype=np.float64), bool(done))
-    return trajectory, np.array(choices, dtype=np.int64)
+    cap = engine.world.max_steps if max_steps is None else int(max_steps)
+    return _rollout(_Regions(engine, options, top, rng), engine.world, start, rng, episode=episode, noise=noise, cap=cap)
 
 
 def sarsa_rollout_plain(agent: SarsaLambda, env: World, start: np.ndarray, rng: np.random.Generator, *,
@@ -328,253 +542,38 @@ def sarsa_rollout_plain(agent: SarsaLambda, env: World, start: np.ndarray, rng: 
                                 max_steps=max_steps)[0]
 
 
-# ----------------------------------------------------------------------------------------
-# skill chaining (SCL)
-
-
 def scl_plain(env: World, config: SclConfig, n_episodes: int, rng: np.random.Generator) -> dict:
-    """Plain per-step numpy reference of :func:`scl_episodes`, from a fresh agent.
-
-    Same algorithm, same random draws in the same order; the classifier fits call the
-    shared :func:`~datlan.agents.initiation.fit_logistic`. Returns a dict with ``returns``
-    (E,), ``steps`` (E,), ``n_trained`` (E,), ``coverage`` (E,), ``actions`` (every primitive
-    action, in order), ``chain`` and ``top_weights``.
-    """
-    cfg, init = config, config.initiation
-    d, n_actions, n_options = env.n_features_in, env.n_actions, config.max_options
-    top = FourierBasis.from_config(d, cfg.agent_fourier)
-    opt = FourierBasis.from_config(d, cfg.option_fourier)
-    clf_coef = fourier_coefficients(d, init.order, min(init.max_nonzero, d))  # (H, d')
-    chain = new_chain(cfg, n_actions, opt.n_features, len(clf_coef), d)
-    top_w = np.zeros((n_actions + n_options, top.n_features))  # (C, F)
-    top_alpha = float(cfg.alpha)
-    sigma_top, sigma_opt = top.alpha_scale_, opt.alpha_scale_
-    gamma = cfg.gamma
-    trained = lambda o: chain.status[o] == TRAINED  # noqa: E731
-
-    def membership(x):
-        logits = rows_dot(chain.clf_weights, kernel_features(clf_coef, x))  # (O,)
-        return (logits > 0.0) & (chain.status == TRAINED)
-
-    def success(next_state, done):
-        if not done:
-            return False
-        n_enemies = (n_actions - 1) // 2  # Combat: 2n + 1 actions; enemy i's HP at 3 + 3 i + 2
-        return env.discrete or bool(np.all(next_state[5 : 3 + 3 * n_enemies : 3] <= 0.0))
-
-    def reached(o, succ, done, inside_next):
-        k = chain.target[o]
-        return succ or (k >= 0 and not done and bool(inside_next[k]))
-
-    def available(inside):
-        return list(range(n_actions)) + [
-            n_actions + o for o in range(n_options) if inside[o] and (chain.target[o] < 0 or not inside[chain.target[o]])
-        ]
-
-    def pick_tie(q):
-        ties = np.flatnonzero(q == q.max())
-        return int(ties[0]) if len(ties) == 1 else int(ties[rng.integers(0, len(ties))])
-
-    def choose(phi, avail):
-        if rng.random() < cfg.epsilon:
-            return avail[int(rng.integers(0, len(avail)))]
-        return avail[pick_tie(rows_dot(top_w[avail], phi))]
-
-    def q_step(o, psi, action, pseudo, terminal, psi_next):
-        w = chain.weights[o]
-        bound = -scaled_dot(sigma_opt, psi, psi)
-        target = pseudo
-        if not terminal:
-            q_next = rows_dot(w, psi_next)
-            best = int(np.argmax(q_next))
-            target += gamma * q_next[best]
-            if best == action:
-                bound += gamma * scaled_dot(sigma_opt, psi, psi_next)
-        delta = target - dot(w[action], psi)
-        if bound < 0.0:
-            chain.alpha[o] = min(chain.alpha[o], -1.0 / bound)
-        w[action] += chain.alpha[o] * delta * sigma_opt * psi
-
-    def add_negative(o, x):
-        head = chain.neg_head[o]
-        chain.negatives[o, head] = x
-        chain.neg_head[o] = (head + 1) % cfg.max_negatives
-        chain.n_neg[o] = min(chain.n_neg[o] + 1, cfg.max_negatives)
-
-    def refit(o):
-        examples = np.concatenate([chain.positives[o, : chain.n_pos[o]], chain.negatives[o, : chain.n_neg[o]]])
-        labels = np.arange(len(examples)) < chain.n_pos[o]
-        chain.clf_weights[o] = fit_logistic(kernel_features(clf_coef, examples), labels, init.l2, init.max_iter, init.tol)
-
-    def coverage():
-        logits = np.stack([rows_dot(chain.clf_weights, h) for h in kernel_features(clf_coef, env.scale(env.start_states))])  # (K, O)
-        return float(np.mean(np.any((logits > 0.0) & (chain.status == TRAINED), axis=1)))
-
-    def gestating():
-        n = chain.n_created[0]
-        return n - 1 if n > 0 and chain.status[n - 1] == GESTATING else -1
-
-    def extend():
-        n = chain.n_created[0]
-        if n >= n_options or (n > 0 and not trained(n - 1)) or (n > 0 and chain.coverage[0] >= cfg.coverage):
-            return
-        chain.status[n], chain.target[n] = GESTATING, (GOAL if n == 0 else n - 1)
-        chain.n_created[0] = n + 1
-
-    def train(g):
-        refit(g)
-        chain.status[g] = TRAINED
-        rows = [c for c in range(n_actions + n_options) if c < n_actions or (trained(c - n_actions) and c - n_actions != g)]
-        phis = features(top, chain.positives[g, : chain.n_pos[g]])  # (P, F)
-        top_w[n_actions + g] = 0.0
-        top_w[n_actions + g, 0] = max(np.max(rows_dot(top_w[rows], f)) for f in phis)
-
-    def observe(state):
-        x = env.scale(state)
-        return x, features(top, x), features(opt, x), membership(x)
-
-    slots = cfg.positive_window + cfg.negative_window
-    returns, steps, n_trained, covered, actions = [], [], [], [], []
-    extend()
-    for _ in range(n_episodes):
-        trace = np.zeros_like(top_w)  # (C, F)
-        state = env.reset(rng)
-        x, phi, psi, inside = observe(state)
-        trail: list[np.ndarray] = []
-        owner = gestating()
-        if owner >= 0 and chain.target[owner] >= 0 and inside[chain.target[owner]]:
-            owner = -1
-        choice = choose(phi, available(inside))
-        t, total, done = 0, 0.0, False
-        while True:
-            first, running, phi0, x0 = choice, choice - n_actions, phi, x
-            ret, discount, duration = 0.0, 1.0, 0
-            while True:
-                action = choice if running < 0 else pick_tie(rows_dot(chain.weights[running], psi))
-                actions.append(action)
-                next_state, reward, done = env.step(state, action, rng, True)
-                t, duration, total = t + 1, duration + 1, total + reward
-                succ = success(next_state, done)
-                x2, phi2, psi2, inside2 = observe(next_state)
-                if cfg.intra_option:
-                    for o in range(chain.n_created[0]):
-                        k = chain.target[o]
-                        if o == running or not inside[o] or (k >= 0 and inside[k]):
-                            continue
-                        if int(np.argmax(rows_dot(chain.weights[o], psi))) != action:
-                            continue
-                        row = n_actions + o
-                        u, bound = reward, -scaled_dot(sigma_top, phi, phi)
-                        if not done:
-                            if reached(o, succ, done, inside2):  # as updated by the options before o
-                                u += gamma * max(dot(top_w[c], phi2) for c in available(inside2))
-                            else:
-                                u += gamma * dot(top_w[row], phi2)
-                                bound += gamma * scaled_dot(sigma_top, phi, phi2)
-                        if bound < 0.0:
-                            top_alpha = min(top_alpha, -1.0 / bound)
-                        top_w[row] += top_alpha * (u - dot(top_w[row], phi)) * sigma_top * phi
-                for o in range(chain.n_created[0]):
-                    if chain.status[o] == GESTATING or inside[o] or o == running:
-                        hit = reached(o, succ, done, inside2)
-                        q_step(o, psi, action, reward + (cfg.subgoal_bonus if hit and chain.target[o] >= 0 else 0.0), hit or done, psi2)
-                g = owner
-                if g >= 0 and g == gestating():
-                    trail = (trail + [x])[-slots:]
-                    if reached(g, succ, done, inside2):
-                        n_pos = min(len(trail), cfg.positive_window)
-                        for row in trail[: len(trail) - n_pos]:
-                            add_negative(g, row)
-                        chain.positives[g, chain.n_pos[g] : chain.n_pos[g] + n_pos] = trail[len(trail) - n_pos :]
-                        chain.n_pos[g] += n_pos
-                        owner = -1
-                        chain.hits[g] += 1
-                        if chain.hits[g] >= cfg.gestation_hits:
-                            train(g)
-                            chain.coverage[0] = coverage()
-                            extend()
-                            inside2 = membership(x2)
-                ret += discount * reward
-                discount *= gamma
-                stop = done or t >= env.max_steps or running < 0
-                if running >= 0:
-                    if reached(running, succ, done, inside2):
-                        stop = True
-                    elif done or duration >= cfg.option_timeout:
-                        stop = True
-                        chain.failures[running] += 1
-                        add_negative(running, x0)
-                        refit(running)
-                        chain.coverage[0] = coverage()
-                        extend()
-                        inside2 = membership(x2)
-                state, x, phi, psi, inside = next_state, x2, phi2, psi2, inside2
-                if stop:
-                    break
-            next_q, choice = 0.0, -1
-            if not done:
-                choice = choose(phi, available(inside))
-                next_q = dot(top_w[choice], phi)
-            top_alpha = smdp_update_plain(top_w, trace, sigma_top, top_alpha, first, phi0, ret, discount, next_q,
-                                          choice, phi, done, cfg.lam)
-            if done or t >= env.max_steps:
-                break
-        returns.append(total)
-        steps.append(t)
-        n_trained.append(int(np.sum(chain.status == TRAINED)))
-        covered.append(float(chain.coverage[0]))
+    """Plain reference of ``SkillChaining(config).learn(env, n_episodes, rng)`` from a fresh
+    agent: the shared loop with the chain's hooks (:class:`_Chain`); the classifier fits call
+    the shared compiled :func:`~datlan.agents.initiation.fit_logistic`. Returns a dict with
+    ``returns``, ``steps``, ``n_trained``, ``coverage`` (E,), ``chain`` and ``top_weights``."""
+    agent = SkillChaining(config)
+    agent._setup(env)
+    top = TopLevel(agent.top_weights_, agent.top_alpha_)
+    model = _Chain(agent, env, top, rng)
+    model.extend()
+    returns, steps, n_trained, covered = [], [], [], []
+    for _ in range(n_episodes):  # one episode at a time, for the chain's per-episode counts
+        r, s, _ = _episodes(model, env, top, rng, first_episode=0, n_episodes=1, epsilon=config.epsilon,
+                            cap=env.max_steps, gamma=config.gamma, lam=config.lam, sigma=agent.top_basis_.alpha_scale_)
+        returns.append(r[0])
+        steps.append(s[0])
+        n_trained.append(int(np.sum(agent.chain_.status == TRAINED)))
+        covered.append(float(agent.chain_.coverage[0]))
     return {
         "returns": np.array(returns),
         "steps": np.array(steps, dtype=np.int64),
         "n_trained": np.array(n_trained, dtype=np.int64),
         "coverage": np.array(covered),
-        "actions": actions,
-        "chain": chain,
-        "top_weights": top_w,
+        "chain": agent.chain_,
+        "top_weights": agent.top_weights_,
     }
 
 
 def scl_rollout_plain(agent: SkillChaining, env: World, start: np.ndarray, rng: np.random.Generator, *,
                       noise: bool = False, max_steps: int | None = None) -> tuple[Trajectory, np.ndarray]:
-    """Plain reference of :meth:`SkillChaining.rollout` (:func:`~datlan.agents.scl.scl_greedy_rollout`,
-    the chain frozen), run step by step to its end: the trajectory and the running choice of each step."""
+    """Plain reference of :meth:`SkillChaining.rollout` (the chain frozen): the shared greedy
+    loop with the chain's hooks, run to its end; the trajectory and the running choice of each step."""
     cap = env.max_steps if max_steps is None else int(max_steps)
-    chain, top_w, n_actions = agent.chain_, agent.top_weights_, env.n_actions
-    clf_coef = agent.clf_coefficients_
-
-    def inside(state):
-        logits = rows_dot(chain.clf_weights, kernel_features(clf_coef, env.scale(state)))  # (O,)
-        return (logits > 0.0) & (chain.status == TRAINED)
-
-    def pick(q):
-        ties = np.flatnonzero(q == q.max())
-        return int(ties[0]) if len(ties) == 1 else int(ties[rng.integers(0, len(ties))])
-
-    state = np.asarray(start, dtype=np.float64)
-    states, actions, rewards, choices = [state], [], [], []
-    done = False
-    while len(actions) < cap and not done:
-        here = inside(state)
-        avail = list(range(n_actions)) + [n_actions + o for o in range(len(here))
-                                          if here[o] and (chain.target[o] < 0 or not here[chain.target[o]])]
-        choice = avail[pick(rows_dot(top_w[avail], features(agent.top_basis_, env.scale(state))))]
-        running, duration = choice - n_actions, 0
-        while True:
-            if running < 0:
-                action = choice
-            else:
-                action = pick(rows_dot(chain.weights[running], features(agent.option_basis_, env.scale(state))))
-            state, reward, done = env.step(state, action, rng, noise)
-            states.append(state)
-            actions.append(action)
-            rewards.append(reward)
-            choices.append(choice)
-            duration += 1
-            if done or len(actions) >= cap or running < 0 or duration >= agent.config.option_timeout:
-                break
-            target = chain.target[running]
-            if target >= 0 and inside(state)[target]:  # reached: the next state is in I_target
-                break
-    trajectory = Trajectory(np.array(states).reshape(len(states), -1), np.array(actions, dtype=np.int64),
-                            np.array(rewards, dtype=np.float64), bool(done))
-    return trajectory, np.array(choices, dtype=np.int64)
+    model = _Chain(agent, env, TopLevel(agent.top_weights_, agent.top_alpha_), rng)
+    return _rollout(model, env, start, rng, episode=0, noise=noise, cap=cap)
