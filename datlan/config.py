@@ -176,7 +176,7 @@ class ProfileConfig:
     first_seed: int
     n_episodes: int
     replay_seeds: int = 1
-    env_overrides: dict[str, dict[str, int | float | bool]] = dataclasses.field(default_factory=dict)
+    env_overrides: dict[str, dict[str, Any]] = dataclasses.field(default_factory=dict)
     max_seeds: dict[str, int] = dataclasses.field(default_factory=dict)
 
     def __post_init__(self) -> None:
@@ -244,12 +244,12 @@ class ScenarioConfig:
     """
 
     name: str
-    kind: Literal["homogeneous", "heterogeneous", "continuous"]
+    kind: str
     agents: tuple[str, ...]
     source: EnvConfig
     target: EnvConfig
-    extra_sources: Mapping[str, EnvConfig] = dataclasses.field(default_factory=dict)
-    pipeline: Literal["main", "beyond"] = "main"
+    extra_sources: dict[str, EnvConfig] = dataclasses.field(default_factory=dict)
+    pipeline: str = "main"
 
     @property
     def sources(self) -> tuple[Any, ...]:
@@ -257,6 +257,9 @@ class ScenarioConfig:
         return (self.source, *self.extra_sources.values())
 
     def __post_init__(self) -> None:
+        object.__setattr__(self, "agents", tuple(self.agents))  # a list from a config
+        _check_choice("kind", self.kind, SCENARIO_KINDS)
+        _check_choice("pipeline", self.pipeline, PIPELINES)
         unknown = [a for a in self.agents if a not in AGENT_NAMES]
         if unknown:
             raise ValueError(f"agents {unknown} are not defined; choose from {list(AGENT_NAMES)}")
@@ -293,6 +296,20 @@ class ScenarioConfig:
                                  "with as many enemies)")
 
 
+#: ``ScenarioConfig.kind``: the paper's grouping (Table 1: the first two; Table 2: the last).
+SCENARIO_KINDS: tuple[str, ...] = ("homogeneous", "heterogeneous", "continuous")
+#: ``ScenarioConfig.pipeline``: the main DAG (dvc.yaml) or the beyond-the-paper one (beyond/dvc.yaml).
+PIPELINES: tuple[str, ...] = ("main", "beyond")
+#: ``WorkersConfig.start_method``: the :mod:`multiprocessing` start methods.
+START_METHODS: tuple[str, ...] = ("fork", "spawn", "forkserver")
+
+
+def _check_choice(key: str, value: Any, allowed: Sequence[str]) -> None:
+    """Refuse a ``value`` of field ``key`` that is not one of ``allowed``, naming both."""
+    if value not in allowed:
+        raise ValueError(f"{key} must be one of {', '.join(map(repr, allowed))}; got {value!r}")
+
+
 def _world_shape(world: Any) -> tuple[int, int]:
     """``(state dimension, action count)`` of a world config, from the world it builds."""
     from datlan.envs import make_env
@@ -322,9 +339,10 @@ class WorkersConfig:
     """
 
     n_workers: int | None = None
-    start_method: Literal["fork", "spawn", "forkserver"] = "fork"
+    start_method: str = "fork"
 
     def __post_init__(self) -> None:
+        _check_choice("start_method", self.start_method, START_METHODS)
         if self.n_workers is not None and self.n_workers < 1:
             raise ValueError(f"n_workers must be >= 1 or null (the cores available), got {self.n_workers}")
 

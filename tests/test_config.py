@@ -317,3 +317,31 @@ def test_metrics_are_checked_field_by_field_naming_the_key():
     with pytest.raises(ConfigError, match=r"metrics.confidence must be in \(0, 1\), got 1.5"):
         compose(["metrics.confidence=1.5"], reads=("metrics",))
     assert compose(["metrics.transfer_agents=[gsl]"], reads=("metrics",)).metrics.transfer_agents == ("gsl",)
+
+
+# -- fields checked in __post_init__ rather than by their annotation (docs/developing.md, Config) -----
+
+@pytest.mark.parametrize(("overrides", "message"), [
+    (["scenario=S3", "scenario.kind=homogenous"],
+     r"config key 'scenario.kind' must be one of 'homogeneous', 'heterogeneous', 'continuous'; got 'homogenous'"),
+    (["scenario=M1", "scenario.pipeline=side"], r"config key 'scenario.pipeline' must be one of 'main', 'beyond'; got 'side'"),
+    (["workers.start_method=thread"],
+     r"config key 'workers.start_method' must be one of 'fork', 'spawn', 'forkserver'; got 'thread'"),
+    (["env=game1", "env.agent_start=[3.0,3.0,1.0]"], r"config key 'env.agent_start' must be a "),
+    (["env=game1", "env.enemies=[[3.0]]"], r"enemies\[0\] must be a position \[x, y\] of two numbers, got \[3.0\]"),
+    (["env=game1", "env.enemies=[[3.0,true]]"], r"enemies\[0\] must be a position \[x, y\] of two numbers"),
+])
+def test_choices_and_positions_are_checked_naming_the_value(overrides, message):
+    from stages._common import compose
+
+    with pytest.raises(ConfigError, match=message):
+        compose(overrides, reads=())
+
+
+def test_positions_and_lists_arrive_as_tuples_of_their_type():
+    from stages._common import compose
+
+    cfg = compose(["scenario=S5", "scenario.target.enemies=[[3,10],[10,3]]"], reads=())
+    assert cfg.scenario.target.enemies == ((3.0, 10.0), (10.0, 3.0))
+    assert all(type(v) is float for p in cfg.scenario.target.enemies for v in p)
+    assert type(cfg.scenario.source.agent_start) is tuple and type(cfg.scenario.agents) is tuple

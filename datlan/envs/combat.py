@@ -40,7 +40,9 @@ Rewards (``reward`` in the config):
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -89,7 +91,7 @@ class CombatConfig:
     """
 
     name: str
-    enemies: tuple[tuple[float, float], ...]
+    enemies: tuple[Any, ...]  # of (x, y) pairs; a list of lists from a config, made tuples in __post_init__
     agent_start: tuple[float, float] = (3.0, 3.0)
     arena_size: float = 13.0
     agent_hp: float = 10.0
@@ -113,6 +115,11 @@ class CombatConfig:
     world_set: str = "main"
 
     def __post_init__(self) -> None:
+        # Configs give positions as lists (YAML, OmegaConf): stored as tuples of two floats.
+        if isinstance(self.enemies, (str, bytes)) or not isinstance(self.enemies, Sequence):
+            raise ValueError(f"enemies must be a list of positions [[x, y], ...], got {self.enemies!r}")
+        object.__setattr__(self, "enemies", tuple(_position(f"enemies[{i}]", p) for i, p in enumerate(self.enemies)))
+        object.__setattr__(self, "agent_start", _position("agent_start", self.agent_start))
         check_world_set(self.world_set)
         if self.reward not in REWARD_KINDS:
             raise ValueError(f"reward must be one of {sorted(REWARD_KINDS)}, got {self.reward!r}")
@@ -139,6 +146,14 @@ class CombatConfig:
         for x, y in list(self.enemies) + [self.agent_start]:
             if not (0.0 <= x <= self.arena_size and 0.0 <= y <= self.arena_size):
                 raise ValueError(f"position ({x}, {y}) is outside the arena [0, {self.arena_size}]^2")
+
+
+def _position(key: str, value: Any) -> tuple[float, float]:
+    """``value`` as an ``(x, y)`` pair of floats; ``key`` names it in the error."""
+    if (isinstance(value, (str, bytes)) or not isinstance(value, Sequence) or len(value) != 2
+            or not all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in value)):
+        raise ValueError(f"{key} must be a position [x, y] of two numbers, got {value!r}")
+    return (float(value[0]), float(value[1]))
 
 
 class Combat(World):
