@@ -38,7 +38,7 @@ target/source options, ``R`` source regions, ``G`` option features, ``d`` state 
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -152,27 +152,6 @@ class DatlanConfig:
             raise ValueError(f"initial_value must be 'option' or 'top', got {self.initial_value!r}")
         if self.initial_border not in ("exit", "region"):
             raise ValueError(f"initial_border must be 'exit' or 'region', got {self.initial_border!r}")
-
-    @classmethod
-    def from_dict(cls, values: dict) -> "DatlanConfig":
-        """Build from a plain mapping; unknown keys raise ``ValueError`` naming them."""
-        nested = {"fitness": FitnessConfig, "samples": SampleConfig, "engine": EngineConfig}
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(values) - known - {"name"})
-        if unknown:
-            raise ValueError(f"unknown datlan keys {unknown}; valid keys: {sorted(known)}")
-        kwargs = {}
-        for key, value in values.items():
-            if key == "name":
-                continue
-            if key in nested and not isinstance(value, nested[key]):
-                sub_known = {f.name for f in fields(nested[key])}
-                bad = sorted(set(value) - sub_known)
-                if bad:
-                    raise ValueError(f"unknown datlan.{key} keys {bad}; valid keys: {sorted(sub_known)}")
-                value = nested[key](**dict(value))
-            kwargs[key] = value
-        return cls(**kwargs)
 
 
 @dataclass(frozen=True)

@@ -28,7 +28,7 @@ option features, ``E`` episodes, ``N`` states, ``d`` state dims.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -99,26 +99,6 @@ class GslConfig:
         for key in ("order", "option_order"):
             if getattr(self, key) < 0:
                 raise ValueError(f"{key} must be >= 0, got {getattr(self, key)}")
-
-    @classmethod
-    def from_dict(cls, values: dict) -> "GslConfig":
-        """Build from a plain mapping (``conf/agent/gsl.yaml``); unknown keys raise ``ValueError``."""
-        nested = {"connectivity": ConnectivityConfig, "regions": RegionConfig, "engine": EngineConfig}
-        known = {f.name for f in fields(cls)}
-        unknown = sorted(set(values) - known)
-        if unknown:
-            raise ValueError(f"unknown gsl keys {unknown}; valid keys: {sorted(known)}")
-        kwargs = {}
-        for key, value in values.items():
-            if key in nested:
-                sub = nested[key]
-                sub_known = {f.name for f in fields(sub)}
-                bad = sorted(set(value) - sub_known)
-                if bad:
-                    raise ValueError(f"unknown gsl.{key} keys {bad}; valid keys: {sorted(sub_known)}")
-                value = sub(**dict(value))
-            kwargs[key] = value
-        return cls(**kwargs)
 
 
 @dataclass(frozen=True)

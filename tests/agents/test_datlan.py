@@ -2,6 +2,7 @@
 the phases (explore, target_samples, DANN and filter, learn_from) and their generators; the ablation
 switches (KNN rule none and unanimity, fitness none, regression off, gestation 0, include_q)."""
 
+import dataclasses
 import sys
 from pathlib import Path
 
@@ -142,7 +143,7 @@ def test_regression_ablation_starts_the_options_at_zero(classic_source):
     # regressed weights (so the two differ).
     world, _, source = classic_source
     cfg = make_agent(source).config
-    agents = {flag: DatlanAgent(DatlanConfig.from_dict({**cfg.__dict__, "regression": flag}), source, DANN_CONFIG)
+    agents = {flag: DatlanAgent(dataclasses.replace(cfg, regression=flag), source, DANN_CONFIG)
               for flag in (True, False)}
     for agent in agents.values():
         agent.learn(world, 10, make_rng(4, "target"))
@@ -259,12 +260,16 @@ def test_heterogeneous_target_oriented_agent(classic_source):
     assert curve.returns.shape == (12,)
 
 
-def test_config_from_dict_names_unknown_keys():
-    with pytest.raises(ValueError, match="unknown datlan keys"):
-        DatlanConfig.from_dict({"gestation": 3})
-    with pytest.raises(ValueError, match="unknown datlan.fitness keys"):
-        DatlanConfig.from_dict({"fitness": {"threshold": 0.5}})
-    assert DatlanConfig.from_dict({"name": "datlan_tf", "fitness": {"kind": "trajectory"}}).fitness.kind == "trajectory"
+def test_config_unknown_keys_are_named_at_composition():
+    from datlan.config import ConfigError
+    from stages._common import compose
+
+    with pytest.raises(ConfigError, match=r"agents.datlan_mf.gestation"):
+        compose(["agents.datlan_mf.gestation=3"], reads=("agents.datlan_mf",))
+    with pytest.raises(ConfigError, match=r"agents.datlan_mf.fitness.threshold"):
+        compose(["agents.datlan_mf.fitness.threshold=0.5"], reads=("agents.datlan_mf",))
+    tf = compose(["agents.datlan_tf.fitness.kind=trajectory"], reads=("agents.datlan_tf",)).agents.datlan_tf
+    assert tf.fitness.kind == "trajectory"
 
 
 def test_conf_matches_the_dataclass_and_shares_gsl_engine():
@@ -305,8 +310,8 @@ def _started(world, source, phases, inputs=None, **changes):
     transitions, target, _, _, default_inputs = phases
     base = make_agent(source).config
     nested = {k: v for k, v in changes.items() if k in ("fitness", "samples")}
-    config = DatlanConfig.from_dict({**base.__dict__, **changes,
-                                     **{k: {**getattr(base, k).__dict__, **v} for k, v in nested.items()}})
+    config = dataclasses.replace(base, **{**changes, **{k: dataclasses.replace(getattr(base, k), **v)
+                                                        for k, v in nested.items()}})
     agent = DatlanAgent(config, source, DANN_CONFIG, name="datlan_mf")
     agent.learn_from(world, transitions, target, inputs or default_inputs, config.n_random_episodes,
                      make_rng(11, "datlan_mf", world.name, "learn"))
@@ -431,7 +436,7 @@ def test_include_q_adds_the_q_columns_and_changes_nothing_else_in_the_samples(cl
     world, gsl, source = classic_source
     transitions = classic_phases[0]
     config = make_agent(source).config
-    with_q = DatlanConfig.from_dict({**config.__dict__, "samples": {**config.samples.__dict__, "include_q": True}})
+    with_q = dataclasses.replace(config, samples=dataclasses.replace(config.samples, include_q=True))
     knowledge = SourceKnowledge.from_gsl(gsl, world, make_rng(0, "source_samples"), with_q.samples)
     for plain, q_samples, q in (
             (target_samples(world, transitions, config, make_rng(3, "samples")),

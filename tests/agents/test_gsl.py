@@ -35,8 +35,11 @@ def test_conf_file_is_the_default_config():
 
 
 def test_unknown_keys_are_named():
-    with pytest.raises(ValueError, match="resolutoin"):
-        GslConfig.from_dict({"regions": {"resolutoin": 1.0}})
+    from datlan.config import ConfigError
+    from stages._common import compose
+
+    with pytest.raises(ConfigError, match=r"agents.gsl.regions.resolutoin"):
+        compose(["agents.gsl.regions.resolutoin=1.0"], reads=("agents.gsl",))
     with pytest.raises(ValueError, match="n_random_episodes"):
         GslConfig(n_random_episodes=0)
 
