@@ -7,9 +7,7 @@ episodes (docs/method.md, GSL).
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-from dataclasses import dataclass, fields
-from typing import Any
+from dataclasses import dataclass
 
 __all__ = ["MetricsConfig", "PERFORMANCE_MEASURES"]
 
@@ -117,22 +115,3 @@ class MetricsConfig:
                     f"runs of {where} have {n_episodes} episodes, but metrics.{key} = {need} needs at least "
                     f"{need}; lower metrics.{key} (conf/metrics, or the profile) or run more episodes"
                 )
-
-    @classmethod
-    def from_mapping(cls, values: Mapping[str, Any]) -> MetricsConfig:
-        """Build from a plain mapping (a resolved ``conf/metrics`` node); unknown keys fail."""
-        known = {f.name: f.default for f in fields(cls)}
-        unknown = sorted(set(values) - set(known))
-        if unknown:
-            raise ValueError(f"unknown metrics keys {unknown}; known keys are {sorted(known)}")
-        for name, value in values.items():
-            default = known[name]
-            if isinstance(default, tuple):
-                ok = isinstance(value, (list, tuple)) and all(isinstance(v, str) for v in value)
-            elif isinstance(default, float):
-                ok = isinstance(value, (int, float)) and not isinstance(value, bool)
-            else:
-                ok = isinstance(value, type(default)) and not isinstance(value, bool)
-            if not ok:
-                raise ValueError(f"metrics.{name} must be like {default!r}, got {value!r}")
-        return cls(**dict(values))

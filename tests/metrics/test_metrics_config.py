@@ -1,24 +1,21 @@
-"""MetricsConfig: defaults equal conf/metrics/default.yaml; bad values are named."""
+"""MetricsConfig: defaults equal conf/metrics/default.yaml; bad values are named.
 
-from pathlib import Path
+Unknown keys and wrong types in conf/metrics are the config's to refuse (tests/test_config.py,
+``test_metrics_are_checked_field_by_field_naming_the_key``).
+"""
 
 import pytest
-import yaml
 
 from datlan.metrics import MetricsConfig
 
-CONF = Path(__file__).resolve().parents[2] / "conf" / "metrics" / "default.yaml"
-
 
 def test_defaults_equal_conf():
-    assert MetricsConfig.from_mapping(yaml.safe_load(CONF.read_text())) == MetricsConfig()
+    from stages._common import compose  # conf/metrics/default.yaml as a stage composes it
+
+    assert compose(reads=("metrics",)).metrics == MetricsConfig()
 
 
 def test_bad_values_are_named():
-    with pytest.raises(ValueError, match="unknown metrics keys"):
-        MetricsConfig.from_mapping({"final_windw": 10})
-    with pytest.raises(ValueError, match="metrics.final_window must be like 100"):
-        MetricsConfig.from_mapping({"final_window": "100"})
     with pytest.raises(ValueError, match="jumpstart_first"):
         MetricsConfig(jumpstart_first=21, jumpstart_last=20)
     with pytest.raises(ValueError, match="interval"):
