@@ -8,6 +8,7 @@ import pytest
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
+from datlan.config import validate
 from datlan.metrics import STEPS, VICTORY, MetricsConfig, SuccessTarget, per_seed_metrics
 from datlan.plots import RegionMap, RegionScatter
 from datlan.report import EmbeddingInput, MethodScenario, ReportConfig
@@ -46,7 +47,7 @@ def report_config(conf) -> ReportConfig:
 
 @pytest.fixture(scope="session")
 def metrics_config(conf) -> MetricsConfig:
-    return MetricsConfig.from_mapping(conf["metrics"])
+    return validate(MetricsConfig, conf["metrics"], "metrics")
 
 
 def synthetic_run() -> tuple[pd.DataFrame, pd.DataFrame]:
