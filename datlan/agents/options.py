@@ -864,6 +864,28 @@ def _epsilon_greedy_choice(weights, phi, avail, n_avail, epsilon, q_buf, rng):
 
 
 @njit(cache=True, inline="always")
+def _option_td_step(alpha, o, bound, delta, w, action, scale_opt, psi, psi2, q2, keep):
+    """Option ``o``'s one-step update of its row ``action`` by the TD error ``delta``: the step
+    size ``alpha[o]`` shrunk to ``-1 / bound`` when the bound is negative (Dabney & Barto 2012),
+    then ``w[action] += alpha[o] delta sigma psi``; with ``keep`` (``s'`` is the option's next
+    state), the row's new value at ``s'`` written into ``q2[action]`` in the same pass. Shared
+    by the region options (:func:`_update_options`) and the chain's
+    (:func:`datlan.agents.scl._update_chain_options`)."""
+    if bound < 0.0:
+        alpha[o] = min(alpha[o], -1.0 / bound)
+    step = alpha[o] * delta
+    if keep:
+        total = 0.0
+        for i in range(psi.shape[0]):
+            w[action, i] += step * scale_opt[i] * psi[i]
+            total += w[action, i] * psi2[i]
+        q2[action] = total
+    else:
+        for i in range(psi.shape[0]):
+            w[action, i] += step * scale_opt[i] * psi[i]
+
+
+@njit(cache=True, inline="always")
 def _update_options(options, scale_opt, gamma, bonus, step_reward, region, action, reward, done, next_region, psi, psi2,
                     cache_q, cache_stamp, tick):
     """One off-policy Q-learning step of every option whose initiation set holds ``s``.
@@ -901,20 +923,9 @@ def _update_options(options, scale_opt, gamma, bonus, step_reward, region, actio
             if best == action:
                 bound += gamma * psi_cross
         q_sa = cache_q[slot, o, action] if tick >= 0 and cache_stamp[slot, o] == tick else _dot(w[action], psi)
-        delta = target - q_sa
-        if bound < 0.0:
-            options.alpha[o] = min(options.alpha[o], -1.0 / bound)
-        step = options.alpha[o] * delta
+        _option_td_step(options.alpha, o, bound, target - q_sa, w, action, scale_opt, psi, psi2, q2, keep)
         if keep:
-            total = 0.0
-            for i in range(psi.shape[0]):
-                w[action, i] += step * scale_opt[i] * psi[i]
-                total += w[action, i] * psi2[i]
-            q2[action] = total
             cache_stamp[next_slot, o] = tick + 1
-        else:
-            for i in range(psi.shape[0]):
-                w[action, i] += step * scale_opt[i] * psi[i]
 
 
 @njit(cache=True, inline="always")

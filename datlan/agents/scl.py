@@ -83,6 +83,7 @@ from datlan.agents.options import (  # the engine: one loop and one numerics for
     _dot,
     _first_max,
     _fourier,
+    _option_td_step,
     _row_dots,
     _scaled_dot,
     ChainSettings,
@@ -368,20 +369,9 @@ def _update_chain_options(
             if best == action:
                 bound += gamma * _scaled_dot(scale_opt, psi, psi2)
         q_sa = cache_q[slot, o, action] if cache_stamp[slot, o] == tick else _dot(w[action], psi)
-        delta = target - q_sa
-        if bound < 0.0:
-            chain.alpha[o] = min(chain.alpha[o], -1.0 / bound)
-        step = chain.alpha[o] * delta
+        _option_td_step(chain.alpha, o, bound, target - q_sa, w, action, scale_opt, psi, psi2, q2, not terminal)
         if not terminal:
-            total = 0.0
-            for i in range(psi.shape[0]):
-                w[action, i] += step * scale_opt[i] * psi[i]
-                total += w[action, i] * psi2[i]
-            q2[action] = total
             cache_stamp[next_slot, o] = tick + 1
-        else:
-            for i in range(psi.shape[0]):
-                w[action, i] += step * scale_opt[i] * psi[i]
 
 
 @njit(cache=True)
