@@ -4,12 +4,12 @@ The fast run is the numba kernel over every seed (one generator per seed, as the
 them); the plain run is :func:`datlan.agents.reference.scl_plain`, the per-step numpy reference of the
 same learner, on the first seed's first episodes (rates are steps per second of each).
 
-game1 runs the paper's 1000 episodes per seed, and its note gives what the run learned beside
-plain SARSA on the same seeds: the mean (over seeds) interactions up to convergence (docs/method.md, Metrics,
-:mod:`datlan.metrics.learning`), the greedy evaluation return and steps, and the chain's length
-and start-state coverage at the end. ``classic`` and game5 run fewer episodes per seed (SCL's
-early Four Room episodes reach the 10,000-step cap, and game5's order-3 option basis has 4,096
-features), enough for a rate, not for a learning comparison.
+game1 and game5 run the paper's 1000 episodes per seed, and their notes give what the run
+learned beside plain SARSA on the same seeds: the mean and the median (over seeds) of the
+interactions up to convergence (docs/method.md, Metrics, :mod:`datlan.metrics.learning`), the
+seeds in which SCL needed fewer, the greedy evaluation return and steps, and the chain's length
+and start-state coverage at the end. ``classic`` runs 100 episodes per seed (SCL's early Four
+Room episodes reach the 10,000-step cap), enough for a rate, not for a learning comparison.
 """
 
 from __future__ import annotations
@@ -39,18 +39,19 @@ def _learn(make, env, n_seeds: int, n_episodes: int) -> list:
     return runs
 
 
-def _summary(env, runs) -> tuple[float, float, float]:
+def _summary(env, runs) -> tuple[np.ndarray, float, float]:
+    """Per-seed interactions to convergence (S,), and the mean greedy return and steps."""
     spent, returns, steps = [], [], []
     for seed, (agent, curve) in enumerate(runs):
         spent.append(interactions_to_convergence(curve.steps, curve.interactions, WINDOW, TOLERANCE, min(N_FINAL, len(curve.steps))))
         evaluation = agent.evaluate(env, make_rng(seed, agent.name, env.name, "eval"))
         returns.append(evaluation.returns.mean())
         steps.append(evaluation.steps.mean())
-    return float(np.nanmean(spent)), float(np.mean(returns)), float(np.mean(steps))
+    return np.array(spent, dtype=np.float64), float(np.mean(returns)), float(np.mean(steps))
 
 
 # (world, learning episodes per seed, plain reference episodes, learning summary)
-WORKLOADS = (("classic", 100, 10, False), ("game1", N_EPISODES, 100, True), ("game5", 100, 10, False))
+WORKLOADS = (("classic", 100, 10, False), ("game1", N_EPISODES, 100, True), ("game5", N_EPISODES, 10, True))
 
 
 def run(quick: bool = False) -> list[BenchResult]:
@@ -68,8 +69,11 @@ def run(quick: bool = False) -> list[BenchResult]:
         if summarise:
             scl = _summary(env, runs)
             sarsa = _summary(env, _learn(SarsaLambda, env, n_seeds, n_episodes))
+            mean_scl, mean_sarsa = np.nanmean(scl[0]), np.nanmean(sarsa[0])
             note += (
-                f"; interactions to convergence scl {scl[0]:,.0f} sarsa {sarsa[0]:,.0f} ({scl[0] / sarsa[0]:.0%}); "
+                f"; interactions to convergence scl {mean_scl:,.0f} sarsa {mean_sarsa:,.0f} ({mean_scl / mean_sarsa:.0%}), "
+                f"medians {np.nanmedian(scl[0]):,.1f} and {np.nanmedian(sarsa[0]):,.1f}, "
+                f"scl fewer in {int((scl[0] < sarsa[0]).sum())} of {n_seeds} seeds; "
                 f"greedy return/steps scl {scl[1]:.1f}/{scl[2]:.1f} sarsa {sarsa[1]:.1f}/{sarsa[2]:.1f}"
             )
         results.append(
